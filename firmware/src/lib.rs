@@ -1,0 +1,22 @@
+//! 3-D cross-track autopilot for underactuated AUVs: Line-of-Sight guidance and two
+//! sliding-mode controllers designed by pole placement and a zero-eigenvalue sliding surface.
+//!
+//! Method: E. Børhaug and K. Y. Pettersen, "Cross-track control for underactuated autonomous
+//! vehicles", IEEE CDC 2005 (`shared/reference/cross-track-paper.md`).
+#![no_std]
+#![forbid(unsafe_code)]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing,
+        clippy::cast_possible_truncation,
+        clippy::cast_possible_wrap,
+        clippy::cast_sign_loss
+    )
+)]
+#![warn(missing_docs)]
+
+pub mod model;

@@ -1,0 +1,1 @@
+//! HUGIN 6-DOF simulator library.

@@ -1,0 +1,300 @@
+//! Directional message definitions (vehicle-bound and host-bound).
+//!
+//! Conventions for every field: SI units, angles in radians, positions in the local NED frame
+//! (north, east, down; z positive down), velocities and rates in the body frame (x forward,
+//! y starboard, z down). Floats are plain `f32`; no math-library types cross the wire.
+
+use heapless::Vec;
+use serde::{Deserialize, Serialize};
+
+/// Maximum number of way-points in one mission upload.
+pub const MAX_WAYPOINTS: usize = 32;
+
+/// Bit flags of [`SensorFrame::valid`]: which sensor groups hold fresh, trusted data.
+pub mod valid {
+    /// `position_ned_m` is valid.
+    pub const POSITION: u8 = 1 << 0;
+    /// `attitude_rad` is valid.
+    pub const ATTITUDE: u8 = 1 << 1;
+    /// `velocity_body_mps` is valid.
+    pub const VELOCITY: u8 = 1 << 2;
+    /// `rates_body_radps` is valid.
+    pub const RATES: u8 = 1 << 3;
+    /// All groups valid.
+    pub const ALL: u8 = POSITION | ATTITUDE | VELOCITY | RATES;
+}
+
+/// One navigation sample: the tick of the control loop (one step per fresh frame).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SensorFrame {
+    /// Sequence number, incremented by one per frame by the sender.
+    pub seq: u32,
+    /// Sample time, milliseconds since the host's epoch (monotonic).
+    pub time_ms: u32,
+    /// Position (north, east, down) in metres, local NED frame.
+    pub position_ned_m: [f32; 3],
+    /// Euler angles (roll phi, pitch theta, yaw psi) in radians, zyx convention, NED to body.
+    pub attitude_rad: [f32; 3],
+    /// Body-frame velocity (u surge, v sway, w heave) in m/s relative to the ground.
+    pub velocity_body_mps: [f32; 3],
+    /// Body-frame angular rates (p roll, q pitch, r yaw) in rad/s.
+    pub rates_body_radps: [f32; 3],
+    /// Validity flags, see [`valid`].
+    pub valid: u8,
+}
+
+/// One way-point of a mission.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Waypoint {
+    /// Position (north, east, down) in metres, local NED frame.
+    pub position_ned_m: [f32; 3],
+    /// Desired surge speed in m/s on the leg that ends at this way-point (> 0).
+    pub speed_mps: f32,
+}
+
+/// A mission: a way-point list with the guidance geometry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissionUpload {
+    /// Request sequence number, echoed in the ack/nack.
+    pub seq: u32,
+    /// Horizontal look-ahead distance Delta_y in metres (> 0), eq. (9).
+    pub lookahead_horizontal_m: f32,
+    /// Vertical look-ahead distance Delta_z in metres (> 0), eq. (8).
+    pub lookahead_vertical_m: f32,
+    /// Radius of the sphere of acceptance around each way-point, metres (> 0).
+    pub acceptance_radius_m: f32,
+    /// Way-points in order; the first is where the first leg starts (at least 2).
+    pub waypoints: Vec<Waypoint, MAX_WAYPOINTS>,
+}
+
+/// Controller tuning: the human settings that gain synthesis turns into coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ControllerTuning {
+    /// Closed-loop poles of the surge/heave/pitch subsystem (int u, u, w, q), 1/s, real, < 0,
+    /// distinct.
+    pub surge_pitch_poles: [f32; 4],
+    /// Closed-loop poles of the sway/yaw subsystem (v, r), 1/s, real, < 0, distinct.
+    pub yaw_poles: [f32; 2],
+    /// Sliding-surface gain k_sigma1 of eq. (33), 1/s (> 0).
+    pub k_sigma_pitch: f32,
+    /// Sliding-surface gain k_sigma2 of the yaw controller, 1/s (> 0).
+    pub k_sigma_yaw: f32,
+    /// Natural frequency of the pitch/yaw reference filters, rad/s (> 0).
+    pub reference_bandwidth_radps: f32,
+    /// Natural frequency of the surge-speed reference filter, rad/s (> 0).
+    pub speed_bandwidth_radps: f32,
+    /// Magnitude limit of the pitch reference theta_d, radians (0, 1.2].
+    pub pitch_reference_limit_rad: f32,
+    /// Integral-LOS gain (1/s); 0 disables integral LOS.
+    pub integral_los_gain: f32,
+}
+
+/// Operator commands.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Command {
+    /// Idle -> Armed: checks mission, tuning and schema, clears controller state.
+    Arm,
+    /// Armed -> Tracking(leg 0).
+    Start,
+    /// Any mode -> Failsafe (propeller stopped, rudders neutral).
+    Abort,
+    /// Stop the loop and leave (emulated boards exit).
+    Shutdown,
+    /// Override the desired surge speed in m/s (> 0) from now on; 0 returns to per-leg speeds.
+    SetSpeed(f32),
+}
+
+/// A command request.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CommandRequest {
+    /// Request sequence number, echoed in the ack/nack.
+    pub seq: u32,
+    /// What to do.
+    pub command: Command,
+}
+
+/// A parameter upload request.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParamUpload {
+    /// Request sequence number, echoed in the ack/nack.
+    pub seq: u32,
+    /// The new tuning; validated and synthesised before it takes effect.
+    pub tuning: ControllerTuning,
+}
+
+/// Liveness and schema identity, sent by both sides.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Heartbeat {
+    /// Protocol version, see [`crate::PROTOCOL_VERSION`].
+    pub protocol_version: u16,
+    /// Schema fingerprint, see [`crate::SCHEMA_FINGERPRINT`].
+    pub schema_fingerprint: u32,
+}
+
+/// Messages from the host (simulator or navigation computer) to the vehicle autopilot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum VehicleBound {
+    /// A navigation sample; the autopilot answers with one actuator command.
+    Sensor(SensorFrame),
+    /// A new mission.
+    Mission(MissionUpload),
+    /// New controller tuning.
+    Params(ParamUpload),
+    /// An operator command.
+    Command(CommandRequest),
+    /// The host's schema identity.
+    Heartbeat(Heartbeat),
+}
+
+/// Autopilot modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Mode {
+    /// Powered, not armed: outputs neutral.
+    Idle,
+    /// Armed, waiting for Start: outputs neutral.
+    Armed,
+    /// Following the mission.
+    Tracking,
+    /// Last way-point reached: propeller stopped, rudders neutral.
+    Complete,
+    /// Safe state: propeller stopped, rudders neutral (a positively buoyant AUV surfaces).
+    Failsafe,
+}
+
+/// Why the autopilot is in failsafe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum FailsafeReason {
+    /// Not in failsafe.
+    None,
+    /// Sensor frames stopped arriving (frame time or board time).
+    StaleSensor,
+    /// Non-finite or out-of-range sensor values for longer than the grace period.
+    InvalidSensor,
+    /// Operator abort.
+    Abort,
+    /// Depth beyond the operating envelope.
+    DepthLimit,
+    /// Pitch beyond the operating envelope.
+    PitchLimit,
+}
+
+/// Bit flags of [`ActuatorCommand::status`].
+pub mod status {
+    /// Propeller command is at its RPM limit.
+    pub const RPM_SATURATED: u8 = 1 << 0;
+    /// Dive rudder command is at its deflection limit.
+    pub const DIVE_RUDDER_SATURATED: u8 = 1 << 1;
+    /// Steering rudder command is at its deflection limit.
+    pub const STEERING_RUDDER_SATURATED: u8 = 1 << 2;
+    /// The sensor frame answered was rejected (the output is the hold/failsafe output).
+    pub const INPUT_REJECTED: u8 = 1 << 3;
+    /// Fin authority is too low for attitude control (start-up from rest).
+    pub const LOW_AUTHORITY: u8 = 1 << 4;
+}
+
+/// The autopilot's answer to one sensor frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ActuatorCommand {
+    /// Sequence number of the sensor frame this command answers.
+    pub seq: u32,
+    /// Propeller speed command, revolutions per minute (positive = ahead).
+    pub rpm: f32,
+    /// Dive rudder (stern plane) deflection command delta_D, radians (+ = trailing edge down).
+    pub dive_rudder_rad: f32,
+    /// Steering rudder deflection command delta_S, radians (+ = trailing edge to port).
+    pub steering_rudder_rad: f32,
+    /// Mode after this step.
+    pub mode: Mode,
+    /// Status flags, see [`status`].
+    pub status: u8,
+}
+
+/// Link error counters of one receiver (saturating).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LinkCounters {
+    /// Frames decoded and accepted.
+    pub frames_ok: u32,
+    /// Frames dropped: CRC mismatch.
+    pub crc_errors: u32,
+    /// Frames dropped: invalid COBS encoding.
+    pub cobs_errors: u32,
+    /// Frames dropped: CRC good but the payload is not a valid message.
+    pub decode_errors: u32,
+    /// Frames dropped: longer than the receive buffer.
+    pub overflow_errors: u32,
+}
+
+/// Controller internals, published for tuning and monitoring.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Telemetry {
+    /// Sequence number of the sensor frame this telemetry belongs to.
+    pub seq: u32,
+    /// Mode after the step.
+    pub mode: Mode,
+    /// Failsafe reason (None outside failsafe).
+    pub failsafe_reason: FailsafeReason,
+    /// Index of the active leg (way-point k to k+1).
+    pub active_leg: u8,
+    /// Along-track, cross-track (y) and vertical-track (z) errors in the leg frame, metres.
+    pub path_error_m: [f32; 3],
+    /// LOS angles (theta_LOS, psi_LOS), radians, eqs. (8)-(9), psi in NED.
+    pub los_rad: [f32; 2],
+    /// Filtered references (theta_d, psi_d) in radians and u_d in m/s.
+    pub reference: [f32; 3],
+    /// Sliding surfaces (sigma1, sigma2), eqs. (31) and (34).
+    pub sliding: [f32; 2],
+    /// Sensor frames rejected by input validation.
+    pub rejected_frames: u32,
+    /// The vehicle-side receiver's link counters.
+    pub link: LinkCounters,
+}
+
+/// Why a request was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum NackReason {
+    /// A value is NaN or infinite.
+    NonFinite,
+    /// Fewer than 2 or more than the maximum way-points.
+    WaypointCount,
+    /// Two consecutive way-points coincide (zero-length leg).
+    ZeroLengthLeg,
+    /// A look-ahead distance or acceptance radius is not positive.
+    BadGeometry,
+    /// A leg speed is not positive or beyond the vehicle's range.
+    BadSpeed,
+    /// A requested pole is not strictly negative, or poles are not distinct.
+    UnstablePoles,
+    /// A gain or limit is out of its range.
+    BadGain,
+    /// Gain synthesis failed (uncontrollable, h^T B = 0, singular).
+    SynthesisFailed,
+    /// The command is not allowed in the current mode.
+    WrongMode,
+    /// No valid mission loaded.
+    NoMission,
+    /// The host's schema fingerprint differs from the vehicle's.
+    SchemaMismatch,
+}
+
+/// Messages from the vehicle autopilot to the host.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum HostBound {
+    /// Answer to a sensor frame.
+    Actuator(ActuatorCommand),
+    /// Controller internals of the same step.
+    Telemetry(Telemetry),
+    /// Request accepted; carries the request's sequence number.
+    Ack(u32),
+    /// Request refused; the previous mission/parameters stay active.
+    Nack {
+        /// The request's sequence number.
+        seq: u32,
+        /// Why.
+        reason: NackReason,
+    },
+    /// The vehicle's schema identity.
+    Heartbeat(Heartbeat),
+}
