@@ -19,4 +19,13 @@
 )]
 #![warn(missing_docs)]
 
+pub mod autopilot;
+pub mod config;
+pub mod control;
+pub mod gains;
+pub mod guidance;
+pub mod math;
 pub mod model;
+
+pub use autopilot::{Autopilot, AutopilotError, Replies};
+pub use config::{AutopilotConfig, DEFAULT_TUNING};

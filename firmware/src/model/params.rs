@@ -163,7 +163,11 @@ impl VehicleParams {
         let m = &self.mass;
         let d = &self.damping;
         let a = &self.actuation;
-        check("reference_speed_mps", self.reference_speed_mps, self.reference_speed_mps > 0.0)?;
+        check(
+            "reference_speed_mps",
+            self.reference_speed_mps,
+            self.reference_speed_mps > 0.0,
+        )?;
         for (n, v) in [
             ("mass.m11", m.m11),
             ("mass.m22", m.m22),
@@ -179,20 +183,35 @@ impl VehicleParams {
             ("actuation.fin_lift_per_u2", a.fin_lift_per_u2),
             ("actuation.fin_scale", a.fin_scale),
             ("actuation.thrust_per_rpm2", a.thrust_per_rpm2),
-            ("actuation.propeller_time_constant_s", a.propeller_time_constant_s),
+            (
+                "actuation.propeller_time_constant_s",
+                a.propeller_time_constant_s,
+            ),
             ("actuation.rpm_max", a.rpm_max),
             ("actuation.rudder_max_rad", a.rudder_max_rad),
             ("actuation.rudder_rate_max_radps", a.rudder_rate_max_radps),
         ] {
             check(n, v, v > 0.0)?;
         }
-        for (n, v) in [("mass.m15", m.m15), ("mass.m26", m.m26), ("mass.m35", m.m35)] {
+        for (n, v) in [
+            ("mass.m15", m.m15),
+            ("mass.m26", m.m26),
+            ("mass.m35", m.m35),
+        ] {
             check(n, v, true)?;
         }
         check("mass.z_g_m", m.z_g_m, m.z_g_m >= 0.0)?;
         check("damping.d11", d.d11, d.d11 >= 0.0)?;
-        check("damping.body_lift_per_u", d.body_lift_per_u, d.body_lift_per_u >= 0.0)?;
-        check("damping.body_lift_moment_per_u", d.body_lift_moment_per_u, true)?;
+        check(
+            "damping.body_lift_per_u",
+            d.body_lift_per_u,
+            d.body_lift_per_u >= 0.0,
+        )?;
+        check(
+            "damping.body_lift_moment_per_u",
+            d.body_lift_moment_per_u,
+            true,
+        )?;
         for (n, v) in [
             ("damping.y_vv", d.y_vv),
             ("damping.z_ww", d.z_ww),
@@ -218,7 +237,9 @@ impl VehicleParams {
 /// Cholesky test for positive definiteness in f64 (the matrix is symmetric by construction).
 fn positive_definite_6(m: &[[f32; 6]; 6]) -> bool {
     let mat = nalgebra::Matrix6::<f64>::from_fn(|i, j| {
-        m.get(i).and_then(|row| row.get(j)).map_or(f64::NAN, |v| f64::from(*v))
+        m.get(i)
+            .and_then(|row| row.get(j))
+            .map_or(f64::NAN, |v| f64::from(*v))
     });
     mat.iter().all(|v| v.is_finite()) && nalgebra::Cholesky::new(mat).is_some()
 }

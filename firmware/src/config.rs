@@ -1,0 +1,80 @@
+//! Compiled-in autopilot configuration (not uploadable) and the default tuning.
+//!
+//! Every field documents unit, range and default, and why the default was chosen where the
+//! paper is silent.
+
+use protocol::ControllerTuning;
+
+/// Loop and safety configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutopilotConfig {
+    /// Nominal loop period, s; default 0.1 (10 Hz). The fastest closed-loop pole is about
+    /// 1 rad/s and the rudders slew 1 deg per 0.1 s, so 10 Hz is >= 30x the bandwidth while
+    /// keeping the serial link at ~1 kB/s. Range [0.01, 0.5].
+    pub loop_period_s: f32,
+    /// Frame-time gap after which sensor data counts as stale, ms; default 500 (5 frames).
+    pub stale_timeout_ms: u32,
+    /// Consecutive rejected frames tolerated (output held) before failsafe; default 3.
+    pub invalid_grace_frames: u8,
+    /// Consecutive good frames after a stale/invalid failsafe before tracking resumes with a
+    /// clean controller state; default 10 (1 s).
+    pub recovery_frames: u8,
+    /// Operating envelope: maximum depth, m; default 1000 (HUGIN 1000 rating).
+    pub max_depth_m: f32,
+    /// Operating envelope: maximum |pitch|, rad; default 1.2 (69 deg).
+    pub max_pitch_rad: f32,
+    /// Below this surge speed the fins have too little authority for attitude control:
+    /// rudders neutral, references follow the measured attitude; m/s, default 0.5 (the fins
+    /// give 6 % of their 4-kn force there).
+    pub min_authority_speed_mps: f32,
+    /// Thrust weight of the eq. (33) pseudo-inverse in [0, 1]; default 0 (pitch surface on the
+    /// dive rudder only), 1 = paper.
+    pub thrust_weight: f32,
+    /// Highest accepted leg speed, m/s; default 3.0 (HUGIN 1000 top speed about 6 kn).
+    pub max_speed_mps: f32,
+    /// Speed at and above which the requested poles apply unscaled; below it they scale with
+    /// u / this (fin force ~ u^2, so the achievable bandwidth ~ u); m/s, default 1.5.
+    pub pole_reference_speed_mps: f32,
+    /// Pitch-rate limit of the pitch reference, rad/s; default 0.1.
+    pub pitch_rate_max_radps: f32,
+    /// Yaw-rate limit of the yaw reference at the pole reference speed (scales with u),
+    /// rad/s; default 0.12.
+    pub yaw_rate_max_radps: f32,
+    /// Acceleration limit of the angle references, rad/s^2; default 0.05.
+    pub angle_accel_max_radps2: f32,
+    /// Acceleration limit of the speed reference, m/s^2; default 0.1.
+    pub speed_accel_max_mps2: f32,
+}
+
+impl Default for AutopilotConfig {
+    fn default() -> Self {
+        Self {
+            loop_period_s: 0.1,
+            stale_timeout_ms: 500,
+            invalid_grace_frames: 3,
+            recovery_frames: 10,
+            max_depth_m: 1000.0,
+            max_pitch_rad: 1.2,
+            min_authority_speed_mps: 0.5,
+            thrust_weight: 0.0,
+            max_speed_mps: 3.0,
+            pole_reference_speed_mps: 1.5,
+            pitch_rate_max_radps: 0.1,
+            yaw_rate_max_radps: 0.12,
+            angle_accel_max_radps2: 0.05,
+            speed_accel_max_mps2: 0.1,
+        }
+    }
+}
+
+/// Default tuning for the HUGIN-1000 approximation (see README, "Tuning").
+pub const DEFAULT_TUNING: ControllerTuning = ControllerTuning {
+    surge_pitch_poles: [-0.3, -0.35, -0.6, -0.7],
+    yaw_poles: [-0.6, -0.7],
+    k_sigma_pitch: 0.5,
+    k_sigma_yaw: 0.5,
+    reference_bandwidth_radps: 0.4,
+    speed_bandwidth_radps: 0.5,
+    pitch_reference_limit_rad: 0.7,
+    integral_los_gain: 0.0,
+};

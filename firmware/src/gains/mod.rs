@@ -1,0 +1,9 @@
+//! Gain synthesis (pure, fallible, run at start-up and on a parameter change, never in the
+//! step): pole placement of K1 and k2, and the zero-eigenvalue sliding surfaces h1 and h2 of
+//! section V, tabulated over surge speed.
+pub mod linalg;
+pub mod schedule;
+pub mod synthesis;
+
+pub use schedule::{GainSchedule, ScheduledGains, SCHEDULE_SPEEDS_MPS};
+pub use synthesis::{synthesize, SubsystemGains, SynthesisError, SynthesisTuning};

@@ -1,0 +1,101 @@
+//! Gains tabulated over surge speed (gain scheduling) and their interpolation in the step.
+//!
+//! # Design
+//! The fin force scales with `u|u|`, so one gain set cannot serve 0.5 m/s and 3 m/s. Synthesis
+//! runs once per node of [`SCHEDULE_SPEEDS_MPS`] (in f64, at start-up or on a parameter
+//! change); the step only interpolates linearly between the two nodes around the scheduling
+//! speed (clamped to the table). Interpolated `h` no longer satisfies `A_c^T h = 0` exactly
+//! between nodes; the residual is second order in the node spacing and is absorbed by
+//! `k_sigma` (measured in the tests).
+
+use super::synthesis::{synthesize, SubsystemGains, SynthesisError, SynthesisTuning};
+use crate::model::ControlModel;
+use nalgebra::{SMatrix, SVector};
+
+/// Scheduling speeds (m/s) at which gains are synthesised.
+pub const SCHEDULE_SPEEDS_MPS: [f32; 6] = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0];
+
+/// f32 gains at one speed, as the loop uses them.
+pub type ScheduledGains = SubsystemGains<f32>;
+
+/// The gain table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainSchedule {
+    nodes: [ScheduledGains; SCHEDULE_SPEEDS_MPS.len()],
+}
+
+fn to_f32(g: &SubsystemGains<f64>) -> ScheduledGains {
+    SubsystemGains {
+        k1: g.k1.map(|x| x as f32),
+        h1: g.h1.map(|x| x as f32),
+        g1: g.g1.map(|x| x as f32),
+        k2: g.k2.map(|x| x as f32),
+        h2: g.h2.map(|x| x as f32),
+        g2: g.g2 as f32,
+    }
+}
+
+fn lerp_gains(a: &ScheduledGains, b: &ScheduledGains, t: f32) -> ScheduledGains {
+    let s = 1.0 - t;
+    SubsystemGains {
+        k1: a.k1 * s + b.k1 * t,
+        h1: a.h1 * s + b.h1 * t,
+        g1: a.g1 * s + b.g1 * t,
+        k2: a.k2 * s + b.k2 * t,
+        h2: a.h2 * s + b.h2 * t,
+        g2: a.g2 * s + b.g2 * t,
+    }
+}
+
+impl GainSchedule {
+    /// Synthesises every node in f64. `pole_scale(u)` multiplies the requested poles at speed
+    /// `u` (see `control` for why the bandwidth is reduced at low speed).
+    pub fn synthesize(
+        model: &ControlModel<f64>,
+        tuning: &SynthesisTuning<f64>,
+        pole_scale: impl Fn(f64) -> f64,
+    ) -> Result<Self, SynthesisError> {
+        let zero = SubsystemGains {
+            k1: SMatrix::<f32, 2, 4>::zeros(),
+            h1: SVector::<f32, 5>::zeros(),
+            g1: SVector::<f32, 2>::zeros(),
+            k2: SVector::<f32, 2>::zeros(),
+            h2: SVector::<f32, 3>::zeros(),
+            g2: 0.0,
+        };
+        let mut nodes = [zero; SCHEDULE_SPEEDS_MPS.len()];
+        for (node, &u) in nodes.iter_mut().zip(SCHEDULE_SPEEDS_MPS.iter()) {
+            let u = f64::from(u);
+            let s = pole_scale(u);
+            let t = SynthesisTuning {
+                surge_pitch_poles: tuning.surge_pitch_poles.map(|p| p * s),
+                yaw_poles: tuning.yaw_poles.map(|p| p * s),
+                thrust_weight: tuning.thrust_weight,
+            };
+            *node = to_f32(&synthesize(model, u, &t)?);
+        }
+        Ok(Self { nodes })
+    }
+
+    /// Gains at scheduling speed `u_mps` (clamped to the table; NaN gives the lowest node).
+    pub fn at(&self, u_mps: f32) -> ScheduledGains {
+        let speeds = &SCHEDULE_SPEEDS_MPS;
+        let (first, last) = (speeds[0], speeds[speeds.len() - 1]);
+        let u = if u_mps.is_nan() {
+            first
+        } else {
+            u_mps.max(first).min(last)
+        };
+        let mut prev_speed = first;
+        let mut prev = &self.nodes[0];
+        for (node, &s) in self.nodes.iter().zip(speeds.iter()).skip(1) {
+            if u <= s {
+                let t = (u - prev_speed) / (s - prev_speed);
+                return lerp_gains(prev, node, t);
+            }
+            prev_speed = s;
+            prev = node;
+        }
+        *prev
+    }
+}

@@ -1,0 +1,290 @@
+//! Pole placement and zero-eigenvalue sliding surfaces, section V of the paper.
+//!
+//! Surge/pitch, eqs. (28)-(33): `x1 = (int u, u, w, q, theta)`, `u1 = (T, delta_D)`,
+//! `K1bar = (K1 0)` places the poles of the upper-left 4x4 block of
+//! `A1c = A1bar - B1bar K1bar`; `h1` is the unit vector with `A1c^T h1 = 0`.
+//! Yaw, eqs. (34)-(35): `x2 = (v, r, psi)`, `u2 = delta_S`, `k2bar = (k2 0)`, `A2c^T h2 = 0`.
+//!
+//! Design choices where the paper is silent, and why:
+//! - Multi-input placement of K1 is not unique. We use parametric eigenvector assignment
+//!   `v_i = (lambda_i I - A)^-1 B f_i`, `K1 = -F V^-1`, with `f_i = e_T` for the first two
+//!   poles (the surge pair: int u, u) and `f_i = e_deltaD` for the last two (heave/pitch), so
+//!   each actuator is mainly responsible for the modes it physically drives. Poles are real
+//!   and distinct (checked), which keeps V real.
+//! - `h` is computed in closed form instead of by an eigen-solver: the last column of `A1c`
+//!   is zero and its last row is `e_q^T`, so `h = (h_a, 1)/|.|` with
+//!   `A11c^T h_a = -e_q`; `A11c` is Hurwitz by construction, hence invertible.
+//! - The auxiliary input of eq. (33) uses a weighted pseudo-inverse
+//!   `u10 = W B1bar^T h1 (h1^T B1bar W B1bar^T h1)^-1 (...)`, `W = diag(w_T, 1)`. `w_T = 1` is
+//!   the paper; `w_T = 0` keeps the pitch surface off the thruster (the paper's form turns a
+//!   saturated dive rudder into thrust changes and, unguarded, into propeller reversal).
+//! - Synthesis verifies its own result: the characteristic polynomial of the placed blocks
+//!   (Faddeev-LeVerrier) must match the requested poles.
+
+use super::linalg::{char_poly, poly_from_roots};
+use crate::model::control_model::{ControlModel, Q, R, U, V, W};
+use nalgebra::{convert, RealField, SMatrix, SVector};
+
+/// Human-level synthesis settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SynthesisTuning<T> {
+    /// Poles (1/s) for (int u, u) [0..2] and (w, q) [2..4]; real, < 0, distinct.
+    pub surge_pitch_poles: [T; 4],
+    /// Poles (1/s) for (v, r); real, < 0, distinct.
+    pub yaw_poles: [T; 2],
+    /// Thrust weight w_T in [0, 1] of the eq. (33) pseudo-inverse (1 = paper).
+    pub thrust_weight: T,
+}
+
+/// Gains of both sliding-mode controllers at one scheduling speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SubsystemGains<T: RealField + Copy> {
+    /// K1 (2x4): state feedback of (int u, u, w, q) onto (T, delta_D), eq. (29).
+    pub k1: SMatrix<T, 2, 4>,
+    /// h1: unit sliding-surface vector with A1c^T h1 = 0, eq. (31).
+    pub h1: SVector<T, 5>,
+    /// g1 = W B1bar^T h1 / (h1^T B1bar W B1bar^T h1): u10 = g1 * (scalar bracket of eq. (33)).
+    pub g1: SVector<T, 2>,
+    /// k2: state feedback of (v, r) onto delta_S, eq. (35).
+    pub k2: SVector<T, 2>,
+    /// h2: unit sliding-surface vector with A2c^T h2 = 0, eq. (34).
+    pub h2: SVector<T, 3>,
+    /// 1 / (h2^T b2bar), the yaw auxiliary-input scale.
+    pub g2: T,
+}
+
+/// Why synthesis failed; each names the offending parameter or subsystem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SynthesisError {
+    /// A requested pole is not finite and strictly negative.
+    UnstablePole(&'static str),
+    /// Two requested poles of one subsystem coincide.
+    RepeatedPole(&'static str),
+    /// The thrust weight is outside [0, 1].
+    ThrustWeightOutOfRange,
+    /// The subsystem is not controllable at this speed (eigenvector matrix singular).
+    Uncontrollable(&'static str),
+    /// h^T B is zero: the sliding surface cannot be reached.
+    SurfaceUnreachable(&'static str),
+    /// The placed closed loop does not have the requested poles (numerical failure).
+    PlacementInaccurate(&'static str),
+    /// A result is NaN or infinite.
+    NonFinite(&'static str),
+}
+
+impl core::fmt::Display for SynthesisError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::UnstablePole(p) => write!(f, "pole `{p}` must be finite and < 0"),
+            Self::RepeatedPole(p) => write!(f, "poles of `{p}` must be distinct"),
+            Self::ThrustWeightOutOfRange => write!(f, "thrust weight must be in [0, 1]"),
+            Self::Uncontrollable(s) => write!(f, "`{s}` subsystem is not controllable"),
+            Self::SurfaceUnreachable(s) => write!(f, "`{s}` sliding surface has h^T B = 0"),
+            Self::PlacementInaccurate(s) => write!(f, "`{s}` pole placement is inaccurate"),
+            Self::NonFinite(s) => write!(f, "`{s}` gains are not finite"),
+        }
+    }
+}
+
+/// The augmented surge/pitch system `(A1bar, B1bar)` of eq. (28) at speed `u_s`.
+pub fn surge_pitch_system<T: RealField + Copy>(
+    model: &ControlModel<T>,
+    u_s: T,
+) -> (SMatrix<T, 5, 5>, SMatrix<T, 5, 2>) {
+    let a = model.a_matrix(u_s);
+    let b = model.b_matrix(u_s);
+    let idx = [U, W, Q];
+    let mut a1 = SMatrix::<T, 5, 5>::zeros();
+    let mut b1 = SMatrix::<T, 5, 2>::zeros();
+    a1[(0, 1)] = T::one(); // d/dt int u = u
+    for (i, &ri) in idx.iter().enumerate() {
+        for (j, &cj) in idx.iter().enumerate() {
+            a1[(i + 1, j + 1)] = a[(ri, cj)];
+        }
+        b1[(i + 1, 0)] = b[(ri, 0)];
+        b1[(i + 1, 1)] = b[(ri, 1)];
+    }
+    a1[(4, 3)] = T::one(); // theta_dot = q, eq. (5)
+    (a1, b1)
+}
+
+/// The augmented yaw system `(A2bar, b2bar)` at speed `u_s`.
+pub fn yaw_system<T: RealField + Copy>(
+    model: &ControlModel<T>,
+    u_s: T,
+) -> (SMatrix<T, 3, 3>, SVector<T, 3>) {
+    let a = model.a_matrix(u_s);
+    let b = model.b_matrix(u_s);
+    let mut a2 = SMatrix::<T, 3, 3>::zeros();
+    let mut b2 = SVector::<T, 3>::zeros();
+    a2[(0, 0)] = a[(V, V)];
+    a2[(0, 1)] = a[(V, R)];
+    a2[(1, 0)] = a[(R, V)];
+    a2[(1, 1)] = a[(R, R)];
+    a2[(2, 1)] = T::one(); // psi_dot = r (+ the cos(theta) term in f2bar)
+    b2[0] = b[(V, 2)];
+    b2[1] = b[(R, 2)];
+    (a2, b2)
+}
+
+fn check_poles<T: RealField + Copy, const N: usize>(
+    poles: &[T; N],
+    name: &'static str,
+) -> Result<(), SynthesisError> {
+    for (i, p) in poles.iter().enumerate() {
+        if !p.is_finite() || *p >= T::zero() {
+            return Err(SynthesisError::UnstablePole(name));
+        }
+        for q in poles.iter().skip(i + 1) {
+            let scale = p.abs().max(q.abs());
+            if (*p - *q).abs() <= scale * convert(1e-3) {
+                return Err(SynthesisError::RepeatedPole(name));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn poly_matches<T: RealField + Copy, const N: usize>(got: &[T; N], want: &[T; N]) -> bool {
+    got.iter().zip(want.iter()).all(|(g, w)| {
+        let tol: T = convert::<f64, T>(1e-3) * (T::one() + w.abs());
+        (*g - *w).abs() <= tol
+    })
+}
+
+/// Places the poles of the 4-state, 2-input block `(a, b)`; see the module doc.
+pub fn place_surge_pitch<T: RealField + Copy>(
+    a: &SMatrix<T, 4, 4>,
+    b: &SMatrix<T, 4, 2>,
+    poles: &[T; 4],
+) -> Result<SMatrix<T, 2, 4>, SynthesisError> {
+    const NAME: &str = "surge_pitch_poles";
+    check_poles(poles, NAME)?;
+    let mut v = SMatrix::<T, 4, 4>::zeros();
+    let mut f = SMatrix::<T, 2, 4>::zeros();
+    for (i, &lambda) in poles.iter().enumerate() {
+        let fi = if i < 2 {
+            SVector::<T, 2>::new(T::one(), T::zero())
+        } else {
+            SVector::<T, 2>::new(T::zero(), T::one())
+        };
+        let shifted = SMatrix::<T, 4, 4>::identity() * lambda - a;
+        let inv = shifted
+            .try_inverse()
+            .ok_or(SynthesisError::Uncontrollable("surge_pitch"))?;
+        let vi = inv * (b * fi);
+        v.set_column(i, &vi);
+        f.set_column(i, &fi);
+    }
+    let v_inv = v
+        .try_inverse()
+        .ok_or(SynthesisError::Uncontrollable("surge_pitch"))?;
+    let k = -(f * v_inv);
+    if !k.iter().all(|x| x.is_finite()) {
+        return Err(SynthesisError::NonFinite("surge_pitch"));
+    }
+    if !poly_matches(&char_poly(&(a - b * k)), &poly_from_roots(poles)) {
+        return Err(SynthesisError::PlacementInaccurate("surge_pitch"));
+    }
+    Ok(k)
+}
+
+/// Places the poles of the 2-state, single-input block `(a, b)` by Ackermann's formula.
+pub fn place_yaw<T: RealField + Copy>(
+    a: &SMatrix<T, 2, 2>,
+    b: &SVector<T, 2>,
+    poles: &[T; 2],
+) -> Result<SVector<T, 2>, SynthesisError> {
+    const NAME: &str = "yaw_poles";
+    check_poles(poles, NAME)?;
+    let mut ctrb = SMatrix::<T, 2, 2>::zeros();
+    ctrb.set_column(0, b);
+    ctrb.set_column(1, &(a * b));
+    let ctrb_inv = ctrb
+        .try_inverse()
+        .ok_or(SynthesisError::Uncontrollable("yaw"))?;
+    let c = poly_from_roots(poles);
+    let p_a = a * a + a * c[1] + SMatrix::<T, 2, 2>::identity() * c[0];
+    let row = SMatrix::<T, 1, 2>::new(T::zero(), T::one()) * ctrb_inv * p_a;
+    let k = SVector::<T, 2>::new(row[(0, 0)], row[(0, 1)]);
+    if !k.iter().all(|x| x.is_finite()) {
+        return Err(SynthesisError::NonFinite("yaw"));
+    }
+    if !poly_matches(&char_poly(&(a - b * k.transpose())), &c) {
+        return Err(SynthesisError::PlacementInaccurate("yaw"));
+    }
+    Ok(k)
+}
+
+/// Full synthesis at scheduling speed `u_s`.
+pub fn synthesize<T: RealField + Copy>(
+    model: &ControlModel<T>,
+    u_s: T,
+    tuning: &SynthesisTuning<T>,
+) -> Result<SubsystemGains<T>, SynthesisError> {
+    let wt = tuning.thrust_weight;
+    if !wt.is_finite() || wt < T::zero() || wt > T::one() {
+        return Err(SynthesisError::ThrustWeightOutOfRange);
+    }
+    // Surge + pitch.
+    let (a1, b1) = surge_pitch_system(model, u_s);
+    let a11 = a1.fixed_view::<4, 4>(0, 0).into_owned();
+    let b11 = b1.fixed_view::<4, 2>(0, 0).into_owned();
+    let k1 = place_surge_pitch(&a11, &b11, &tuning.surge_pitch_poles)?;
+    let a11c = a11 - b11 * k1;
+    let rhs = SVector::<T, 4>::new(T::zero(), T::zero(), T::zero(), -T::one());
+    let h_a = a11c
+        .transpose()
+        .lu()
+        .solve(&rhs)
+        .ok_or(SynthesisError::Uncontrollable("surge_pitch"))?;
+    let h1_raw = SVector::<T, 5>::new(h_a[0], h_a[1], h_a[2], h_a[3], T::one());
+    let h1 = h1_raw / h1_raw.norm();
+    let hb = b1.transpose() * h1; // (h1^T B1bar)^T
+    let w = SMatrix::<T, 2, 2>::new(wt, T::zero(), T::zero(), T::one());
+    let denom = (hb.transpose() * w * hb)[(0, 0)];
+    let scale = hb.norm() * hb.norm();
+    if !(denom.abs() > scale * convert(1e-9)) || scale <= T::zero() {
+        return Err(SynthesisError::SurfaceUnreachable("surge_pitch"));
+    }
+    let g1 = (w * hb) / denom;
+
+    // Yaw.
+    let (a2, b2) = yaw_system(model, u_s);
+    let a22 = a2.fixed_view::<2, 2>(0, 0).into_owned();
+    let b22 = SVector::<T, 2>::new(b2[0], b2[1]);
+    let k2 = place_yaw(&a22, &b22, &tuning.yaw_poles)?;
+    let a22c = a22 - b22 * k2.transpose();
+    let h_b = a22c
+        .transpose()
+        .lu()
+        .solve(&SVector::<T, 2>::new(T::zero(), -T::one()))
+        .ok_or(SynthesisError::Uncontrollable("yaw"))?;
+    let h2_raw = SVector::<T, 3>::new(h_b[0], h_b[1], T::one());
+    let h2 = h2_raw / h2_raw.norm();
+    let h2b = h2.dot(&b2);
+    if !(h2b.abs() > b2.norm() * convert(1e-9)) {
+        return Err(SynthesisError::SurfaceUnreachable("yaw"));
+    }
+    let g2 = T::one() / h2b;
+
+    let gains = SubsystemGains {
+        k1,
+        h1,
+        g1,
+        k2,
+        h2,
+        g2,
+    };
+    let finite = gains.k1.iter().all(|x| x.is_finite())
+        && gains.h1.iter().all(|x| x.is_finite())
+        && gains.g1.iter().all(|x| x.is_finite())
+        && gains.k2.iter().all(|x| x.is_finite())
+        && gains.h2.iter().all(|x| x.is_finite())
+        && gains.g2.is_finite();
+    if !finite {
+        return Err(SynthesisError::NonFinite("gains"));
+    }
+    Ok(gains)
+}
