@@ -106,6 +106,7 @@ fn synthesize_schedule(
         surge_pitch_poles: t.surge_pitch_poles.map(f64::from),
         yaw_poles: t.yaw_poles.map(f64::from),
         thrust_weight: f64::from(cfg.thrust_weight),
+        k_sigma_pitch: f64::from(t.k_sigma_pitch),
     };
     let u_ref = f64::from(cfg.pole_reference_speed_mps);
     GainSchedule::synthesize(model, &st, |u| (u / u_ref).min(1.0))
@@ -322,8 +323,7 @@ impl Autopilot {
             VehicleBound::Params(p) => ack_or_nack(p.seq, self.load_tuning(&p.tuning)),
             VehicleBound::Command(c) => ack_or_nack(c.seq, self.command(c.command)),
             VehicleBound::Heartbeat(h) => {
-                self.schema_ok = h.protocol_version == protocol::PROTOCOL_VERSION
-                    && h.schema_fingerprint == protocol::SCHEMA_FINGERPRINT;
+                self.schema_ok = protocol::schema_compatible(h);
                 HostBound::Heartbeat(self.heartbeat())
             }
         };
@@ -571,7 +571,17 @@ impl Autopilot {
             geo.lookahead_horizontal_m,
             geo.lookahead_vertical_m,
         );
-        let lim = t.pitch_reference_limit_rad;
+        // Pitch-reference limit: the tuning's limit, and no more than the fins can hold at this
+        // speed with a quarter of their travel in reserve (trim deflection <= 0.75 max).
+        let u_s = clamp(u, crate::gains::SCHEDULE_SPEEDS_MPS[0], 3.0);
+        let (w_per_sin, delta_per_sin) = self.model.pitch_trim(u_s.max(st.speed_ref.speed));
+        let sin_fin = if delta_per_sin.abs() > 1e-6 {
+            0.75 * self.limits.rudder_max_rad / delta_per_sin.abs()
+        } else {
+            1.0
+        };
+        let lim_fin = libm::asinf(clamp(sin_fin, 0.0, 1.0));
+        let lim = t.pitch_reference_limit_rad.min(lim_fin);
         let theta_cmd_raw = leg.elevation_rad + los.pitch_rad;
         if theta_cmd_raw.abs() > lim {
             theta_los_dot = 0.0;
@@ -623,9 +633,9 @@ impl Autopilot {
         }
 
         // Model terms at the scheduling speed.
-        let u_s = clamp(u, crate::gains::SCHEDULE_SPEEDS_MPS[0], 3.0);
         let nu = Vec5::<f32>::new(u, v, w, q, r);
         let a = self.model.a_matrix(u_s);
+        let b = self.model.b_matrix(u_s);
         let f_nl = self.model.nonlinear_term(&nu, theta, u_s);
         let gains = self.schedule.at(u_s);
 
@@ -639,6 +649,8 @@ impl Autopilot {
             theta_d: st.pitch_ref.angle,
             q_d: st.pitch_ref.rate,
             q_d_dot: st.pitch_ref.accel,
+            w_d: w_per_sin * sinf(st.pitch_ref.angle),
+            w_d_dot: w_per_sin * cosf(st.pitch_ref.angle) * st.pitch_ref.rate,
             a1: SMatrix::<f32, 3, 3>::new(
                 a[(U, U)],
                 a[(U, W)],
@@ -651,6 +663,8 @@ impl Autopilot {
                 a[(Q, Q)],
             ),
             f1: SVector::<f32, 3>::new(f_nl[U], f_nl[W], f_nl[Q]),
+            b1_thrust: SVector::<f32, 3>::new(b[(U, 0)], b[(W, 0)], b[(Q, 0)]),
+            b_u_thrust: b[(U, 0)],
         };
         let sp = surge_pitch::step(&gains, t.k_sigma_pitch, &st.surge, &sp_in);
         let psi_d_dot = st.yaw_ref.rate;

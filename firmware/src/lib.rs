@@ -24,6 +24,7 @@ pub mod config;
 pub mod control;
 pub mod gains;
 pub mod guidance;
+pub mod link;
 pub mod math;
 pub mod model;
 

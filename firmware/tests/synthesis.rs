@@ -17,6 +17,7 @@ fn tuning() -> SynthesisTuning<f64> {
         surge_pitch_poles: POLES,
         yaw_poles: YAW,
         thrust_weight: 1.0,
+        k_sigma_pitch: 0.5,
     }
 }
 
@@ -80,16 +81,23 @@ fn f64_closed_loop_eigenvalues_equal_requested_poles_and_h_is_a_zero_eigenvector
         let a1c = a1 - b1 * kbar;
         let a11c = a1c.fixed_view::<4, 4>(0, 0).into_owned();
         assert_roots_equal(roots(&char_poly(&a11c)), &POLES, 1e-6);
-        // A1c^T h1 = 0 and |h1| = 1.
-        assert!((a1c.transpose() * g.h1).norm() < 1e-9, "u={u}");
+        // h1 is the zero-eigenvector of A1c^T with its speed-integral component removed,
+        // so h1^T A1c = -(h0/n) * (row 0 of A1c) = c * e_u: zero except in the u column.
+        assert_eq!(g.h1[0], 0.0);
         assert!((g.h1.norm() - 1.0).abs() < 1e-12);
-        // The sliding-mode closed loop A1c - k B1 g1 h1^T has eigenvalues {poles, -k}:
-        // h1 stays a left eigenvector with eigenvalue -k (section V-A's Lyapunov argument).
+        assert!((g.h1_a1c - a1c.transpose() * g.h1).norm() < 1e-9);
+        let tol = 1e-9 * (1.0 + a1c.norm());
+        for (i, r) in g.h1_a1c.iter().enumerate() {
+            assert!(i == 1 || r.abs() < tol, "u={u}: residual {}", g.h1_a1c);
+        }
+        // The sliding-mode closed loop A1c - B1 g1 (h1^T A1c + k h1^T) has -k as an eigenvalue
+        // (h1 is its left eigenvector: sigma1_dot = -k sigma1) and is Hurwitz.
         let k = 0.5;
-        let acl = a1c - b1 * g.g1 * g.h1.transpose() * k;
-        let mut all = POLES.to_vec();
-        all.push(-k);
-        assert_roots_equal(roots(&char_poly(&acl)), &all, 1e-6);
+        let acl = a1c - b1 * g.g1 * (g.h1_a1c.transpose() + g.h1.transpose() * k);
+        let r = roots(&char_poly(&acl));
+        assert_roots_equal(r.clone(), &[-k], 1e-6);
+        assert!(r.iter().all(|z| z.0 < 0.0), "{r:?}");
+        assert!((acl.transpose() * g.h1 + g.h1 * k).norm() < 1e-9);
 
         let (a2, b2) = yaw_system(&model, u);
         let kbar2 = SVector::<f64, 3>::new(g.k2[0], g.k2[1], 0.0);
@@ -108,6 +116,7 @@ fn f32_synthesis_matches_poles_to_1e_3() {
         surge_pitch_poles: POLES.map(|p| p as f32),
         yaw_poles: YAW.map(|p| p as f32),
         thrust_weight: 1.0f32,
+        k_sigma_pitch: 0.5f32,
     };
     for &u in &[0.5f32, 1.25, 2.058] {
         let g = synthesize(&model, u, &t).unwrap();

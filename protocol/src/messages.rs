@@ -5,6 +5,7 @@
 //! y starboard, z down). Floats are plain `f32`; no math-library types cross the wire.
 
 use heapless::Vec;
+use postcard_schema::Schema;
 use serde::{Deserialize, Serialize};
 
 /// Maximum number of way-points in one mission upload.
@@ -25,7 +26,7 @@ pub mod valid {
 }
 
 /// One navigation sample: the tick of the control loop (one step per fresh frame).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub struct SensorFrame {
     /// Sequence number, incremented by one per frame by the sender.
     pub seq: u32,
@@ -44,7 +45,7 @@ pub struct SensorFrame {
 }
 
 /// One way-point of a mission.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub struct Waypoint {
     /// Position (north, east, down) in metres, local NED frame.
     pub position_ned_m: [f32; 3],
@@ -53,7 +54,7 @@ pub struct Waypoint {
 }
 
 /// A mission: a way-point list with the guidance geometry.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Schema)]
 pub struct MissionUpload {
     /// Request sequence number, echoed in the ack/nack.
     pub seq: u32,
@@ -68,7 +69,7 @@ pub struct MissionUpload {
 }
 
 /// Controller tuning: the human settings that gain synthesis turns into coefficients.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub struct ControllerTuning {
     /// Closed-loop poles of the surge/heave/pitch subsystem (int u, u, w, q), 1/s, real, < 0,
     /// distinct.
@@ -90,7 +91,7 @@ pub struct ControllerTuning {
 }
 
 /// Operator commands.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub enum Command {
     /// Idle -> Armed: checks mission, tuning and schema, clears controller state.
     Arm,
@@ -105,7 +106,7 @@ pub enum Command {
 }
 
 /// A command request.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub struct CommandRequest {
     /// Request sequence number, echoed in the ack/nack.
     pub seq: u32,
@@ -114,7 +115,7 @@ pub struct CommandRequest {
 }
 
 /// A parameter upload request.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub struct ParamUpload {
     /// Request sequence number, echoed in the ack/nack.
     pub seq: u32,
@@ -123,7 +124,7 @@ pub struct ParamUpload {
 }
 
 /// Liveness and schema identity, sent by both sides.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub struct Heartbeat {
     /// Protocol version, see [`crate::PROTOCOL_VERSION`].
     pub protocol_version: u16,
@@ -132,7 +133,10 @@ pub struct Heartbeat {
 }
 
 /// Messages from the host (simulator or navigation computer) to the vehicle autopilot.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+// No heap on the vehicle, so the mission stays inline: one decoded message is at most
+// `size_of::<VehicleBound>()` (about 544 bytes), which is the point of a fixed-size decoder.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Schema)]
 pub enum VehicleBound {
     /// A navigation sample; the autopilot answers with one actuator command.
     Sensor(SensorFrame),
@@ -147,7 +151,7 @@ pub enum VehicleBound {
 }
 
 /// Autopilot modes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Mode {
     /// Powered, not armed: outputs neutral.
@@ -163,7 +167,7 @@ pub enum Mode {
 }
 
 /// Why the autopilot is in failsafe.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum FailsafeReason {
     /// Not in failsafe.
@@ -195,7 +199,7 @@ pub mod status {
 }
 
 /// The autopilot's answer to one sensor frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub struct ActuatorCommand {
     /// Sequence number of the sensor frame this command answers.
     pub seq: u32,
@@ -212,7 +216,7 @@ pub struct ActuatorCommand {
 }
 
 /// Link error counters of one receiver (saturating).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, Schema)]
 pub struct LinkCounters {
     /// Frames decoded and accepted.
     pub frames_ok: u32,
@@ -227,7 +231,7 @@ pub struct LinkCounters {
 }
 
 /// Controller internals, published for tuning and monitoring.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
 pub struct Telemetry {
     /// Sequence number of the sensor frame this telemetry belongs to.
     pub seq: u32,
@@ -252,7 +256,7 @@ pub struct Telemetry {
 }
 
 /// Why a request was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum NackReason {
     /// A value is NaN or infinite.
@@ -280,7 +284,7 @@ pub enum NackReason {
 }
 
 /// Messages from the vehicle autopilot to the host.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Schema)]
 pub enum HostBound {
     /// Answer to a sensor frame.
     Actuator(ActuatorCommand),

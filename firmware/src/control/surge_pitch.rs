@@ -4,6 +4,15 @@
 //! `u1 = -K1 (x1 - x1d)[0..4] + u10` (eq. (29)) with
 //! `u10 = g1 (-h1^T A1bar x1d - h1^T f1bar + h1^T x1d_dot - k_sigma1 sigma1)` (eq. (33),
 //! `g1` the weighted pseudo-inverse from synthesis) and `sigma1 = h1^T (x1 - x1d)` (eq. (31)).
+//! Deviations from the paper, each measured in the case study (README, "Deviations"):
+//! - a surge feed-forward `T_ff = (u_d_dot - (A1 x1d)_u - f1_u) / B[u, T]` is added to the
+//!   thrust (its effect on sigma1 is included in the bracket), so the drag is met by the
+//!   model rather than by a wound-up integral;
+//! - `x1d` carries the trim heave speed `w_d` that holds `theta_d` against the restoring
+//!   moment (`ControlModel::pitch_trim`) instead of the paper's 0;
+//! - `h1` carries no speed-integral component and the bracket compensates `h1^T A1c x1~`
+//!   (see `gains::synthesis`).
+//!
 //! The first state is kept as the integral of the speed error `int (u - u_d)` (the paper's
 //! difference of two integrals), with conditional-integration anti-windup: it does not
 //! integrate while the thrust is saturated in the direction the error would push it.
@@ -39,10 +48,18 @@ pub struct SurgePitchInput {
     pub q_d: f32,
     /// Pitch-acceleration reference, rad/s^2.
     pub q_d_dot: f32,
+    /// Heave-speed reference (trim that holds theta_d), m/s.
+    pub w_d: f32,
+    /// Its rate, m/s^2.
+    pub w_d_dot: f32,
     /// Model A1 rows/cols (u, w, q) at the scheduling speed.
     pub a1: SMatrix<f32, 3, 3>,
     /// f1 = rows (u, w, q) of the nonlinear term f, eq. (25).
     pub f1: SVector<f32, 3>,
+    /// Thrust column of B1, rows (u, w, q).
+    pub b1_thrust: SVector<f32, 3>,
+    /// `B[u, T]` (= `b1_thrust[0]`, > 0): surge acceleration per newton.
+    pub b_u_thrust: f32,
 }
 
 /// Output of one step.
@@ -65,16 +82,16 @@ pub fn step(
     let xbar = SVector::<f32, 5>::new(
         state.speed_error_integral_m,
         i.u - i.u_d,
-        i.w,
+        i.w - i.w_d,
         i.q - i.q_d,
         i.theta - i.theta_d,
     );
     let sigma = gains.h1.dot(&xbar);
     // A1bar x1d: the first and last columns of A1bar are zero, so int u_d and theta_d drop.
-    let a_mid = i.a1 * SVector::<f32, 3>::new(i.u_d, 0.0, i.q_d);
+    let a_mid = i.a1 * SVector::<f32, 3>::new(i.u_d, i.w_d, i.q_d);
     let a1bar_x1d = SVector::<f32, 5>::new(i.u_d, a_mid[0], a_mid[1], a_mid[2], i.q_d);
     let f1bar = SVector::<f32, 5>::new(0.0, i.f1[0], i.f1[1], i.f1[2], 0.0);
-    let x1d_dot = SVector::<f32, 5>::new(i.u_d, i.u_d_dot, 0.0, i.q_d_dot, i.q_d);
+    let x1d_dot = SVector::<f32, 5>::new(i.u_d, i.u_d_dot, i.w_d_dot, i.q_d_dot, i.q_d);
     let bracket =
         -gains.h1.dot(&a1bar_x1d) - gains.h1.dot(&f1bar) + gains.h1.dot(&x1d_dot) - k_sigma * sigma;
     let u10 = gains.g1 * bracket;

@@ -5,8 +5,8 @@
 //! runs once per node of [`SCHEDULE_SPEEDS_MPS`] (in f64, at start-up or on a parameter
 //! change); the step only interpolates linearly between the two nodes around the scheduling
 //! speed (clamped to the table). Interpolated `h` no longer satisfies `A_c^T h = 0` exactly
-//! between nodes; the residual is second order in the node spacing and is absorbed by
-//! `k_sigma` (measured in the tests).
+//! between nodes (nor does `h1_a1c` match the interpolated loop exactly); the residual is
+//! second order in the node spacing and is absorbed by `k_sigma` (measured in the tests).
 
 use super::synthesis::{synthesize, SubsystemGains, SynthesisError, SynthesisTuning};
 use crate::model::ControlModel;
@@ -28,6 +28,7 @@ fn to_f32(g: &SubsystemGains<f64>) -> ScheduledGains {
     SubsystemGains {
         k1: g.k1.map(|x| x as f32),
         h1: g.h1.map(|x| x as f32),
+        h1_a1c: g.h1_a1c.map(|x| x as f32),
         g1: g.g1.map(|x| x as f32),
         k2: g.k2.map(|x| x as f32),
         h2: g.h2.map(|x| x as f32),
@@ -40,6 +41,7 @@ fn lerp_gains(a: &ScheduledGains, b: &ScheduledGains, t: f32) -> ScheduledGains 
     SubsystemGains {
         k1: a.k1 * s + b.k1 * t,
         h1: a.h1 * s + b.h1 * t,
+        h1_a1c: a.h1_a1c * s + b.h1_a1c * t,
         g1: a.g1 * s + b.g1 * t,
         k2: a.k2 * s + b.k2 * t,
         h2: a.h2 * s + b.h2 * t,
@@ -58,6 +60,7 @@ impl GainSchedule {
         let zero = SubsystemGains {
             k1: SMatrix::<f32, 2, 4>::zeros(),
             h1: SVector::<f32, 5>::zeros(),
+            h1_a1c: SVector::<f32, 5>::zeros(),
             g1: SVector::<f32, 2>::zeros(),
             k2: SVector::<f32, 2>::zeros(),
             h2: SVector::<f32, 3>::zeros(),
@@ -71,6 +74,7 @@ impl GainSchedule {
                 surge_pitch_poles: tuning.surge_pitch_poles.map(|p| p * s),
                 yaw_poles: tuning.yaw_poles.map(|p| p * s),
                 thrust_weight: tuning.thrust_weight,
+                k_sigma_pitch: tuning.k_sigma_pitch,
             };
             *node = to_f32(&synthesize(model, u, &t)?);
         }

@@ -18,6 +18,15 @@
 //!   `u10 = W B1bar^T h1 (h1^T B1bar W B1bar^T h1)^-1 (...)`, `W = diag(w_T, 1)`. `w_T = 1` is
 //!   the paper; `w_T = 0` keeps the pitch surface off the thruster (the paper's form turns a
 //!   saturated dive rudder into thrust changes and, unguarded, into propeller reversal).
+//! - The speed-error integral is taken out of the pitch surface: `h1 = (0, h_u, h_w, h_q,
+//!   h_theta)/|.|` is the zero-eigenvector with its first component removed. Why: the
+//!   integral settles wherever it must to supply the thrust the model does not predict (drag
+//!   error, current); with it in `sigma1`, that steady value becomes a steady pitch error
+//!   `theta~ = -h_int/h_theta int(u~)` and hence a vertical-track offset (measured 2 m at
+//!   150 s in the case study before this change). The price is that `h1^T A1c` is no longer
+//!   zero; its row `h1^T A1c` (stored as `h1_a1c`) is compensated in the bracket of eq. (33),
+//!   so `sigma1_dot = -k_sigma1 sigma1` still holds exactly on the model, and synthesis
+//!   checks that the full 5-state sliding-mode closed loop is Hurwitz (Routh-Hurwitz).
 //! - Synthesis verifies its own result: the characteristic polynomial of the placed blocks
 //!   (Faddeev-LeVerrier) must match the requested poles.
 
@@ -34,6 +43,8 @@ pub struct SynthesisTuning<T> {
     pub yaw_poles: [T; 2],
     /// Thrust weight w_T in [0, 1] of the eq. (33) pseudo-inverse (1 = paper).
     pub thrust_weight: T,
+    /// Sliding-surface gain k_sigma1 (> 0), needed for the closed-loop stability check.
+    pub k_sigma_pitch: T,
 }
 
 /// Gains of both sliding-mode controllers at one scheduling speed.
@@ -41,8 +52,11 @@ pub struct SynthesisTuning<T> {
 pub struct SubsystemGains<T: RealField + Copy> {
     /// K1 (2x4): state feedback of (int u, u, w, q) onto (T, delta_D), eq. (29).
     pub k1: SMatrix<T, 2, 4>,
-    /// h1: unit sliding-surface vector with A1c^T h1 = 0, eq. (31).
+    /// h1: unit sliding-surface vector, eq. (31): the zero-eigenvector of A1c^T with the
+    /// speed-integral component removed (module doc).
     pub h1: SVector<T, 5>,
+    /// h1^T A1c (the residual the bracket of eq. (33) compensates).
+    pub h1_a1c: SVector<T, 5>,
     /// g1 = W B1bar^T h1 / (h1^T B1bar W B1bar^T h1): u10 = g1 * (scalar bracket of eq. (33)).
     pub g1: SVector<T, 2>,
     /// k2: state feedback of (v, r) onto delta_S, eq. (35).
@@ -71,6 +85,8 @@ pub enum SynthesisError {
     PlacementInaccurate(&'static str),
     /// A result is NaN or infinite.
     NonFinite(&'static str),
+    /// The sliding-mode closed loop (with `k_sigma`) is not Hurwitz.
+    SlidingModeUnstable(&'static str),
 }
 
 impl core::fmt::Display for SynthesisError {
@@ -83,6 +99,7 @@ impl core::fmt::Display for SynthesisError {
             Self::SurfaceUnreachable(s) => write!(f, "`{s}` sliding surface has h^T B = 0"),
             Self::PlacementInaccurate(s) => write!(f, "`{s}` pole placement is inaccurate"),
             Self::NonFinite(s) => write!(f, "`{s}` gains are not finite"),
+            Self::SlidingModeUnstable(s) => write!(f, "`{s}` sliding-mode loop is unstable"),
         }
     }
 }
@@ -239,8 +256,12 @@ pub fn synthesize<T: RealField + Copy>(
         .lu()
         .solve(&rhs)
         .ok_or(SynthesisError::Uncontrollable("surge_pitch"))?;
-    let h1_raw = SVector::<T, 5>::new(h_a[0], h_a[1], h_a[2], h_a[3], T::one());
+    let h1_raw = SVector::<T, 5>::new(T::zero(), h_a[1], h_a[2], h_a[3], T::one());
     let h1 = h1_raw / h1_raw.norm();
+    let mut k1bar = SMatrix::<T, 2, 5>::zeros();
+    k1bar.fixed_view_mut::<2, 4>(0, 0).copy_from(&k1);
+    let a1c = a1 - b1 * k1bar;
+    let h1_a1c = a1c.transpose() * h1;
     let hb = b1.transpose() * h1; // (h1^T B1bar)^T
     let w = SMatrix::<T, 2, 2>::new(wt, T::zero(), T::zero(), T::one());
     let denom = (hb.transpose() * w * hb)[(0, 0)];
@@ -249,6 +270,15 @@ pub fn synthesize<T: RealField + Copy>(
         return Err(SynthesisError::SurfaceUnreachable("surge_pitch"));
     }
     let g1 = (w * hb) / denom;
+    // Sliding-mode closed loop: u10 = g1 (-h1^T A1c x - k sigma) on top of -K1 x.
+    let ks = tuning.k_sigma_pitch;
+    if !(ks.is_finite() && ks > T::zero()) {
+        return Err(SynthesisError::SlidingModeUnstable("k_sigma_pitch"));
+    }
+    let a_cl = a1c - b1 * g1 * (h1_a1c.transpose() + h1.transpose() * ks);
+    if !hurwitz(&char_poly(&a_cl)) {
+        return Err(SynthesisError::SlidingModeUnstable("surge_pitch"));
+    }
 
     // Yaw.
     let (a2, b2) = yaw_system(model, u_s);
@@ -272,6 +302,7 @@ pub fn synthesize<T: RealField + Copy>(
     let gains = SubsystemGains {
         k1,
         h1,
+        h1_a1c,
         g1,
         k2,
         h2,
@@ -279,6 +310,7 @@ pub fn synthesize<T: RealField + Copy>(
     };
     let finite = gains.k1.iter().all(|x| x.is_finite())
         && gains.h1.iter().all(|x| x.is_finite())
+        && gains.h1_a1c.iter().all(|x| x.is_finite())
         && gains.g1.iter().all(|x| x.is_finite())
         && gains.k2.iter().all(|x| x.is_finite())
         && gains.h2.iter().all(|x| x.is_finite())
@@ -287,4 +319,42 @@ pub fn synthesize<T: RealField + Copy>(
         return Err(SynthesisError::NonFinite("gains"));
     }
     Ok(gains)
+}
+
+/// Routh-Hurwitz test of the monic polynomial `s^n + c[n-1] s^(n-1) + ... + c[0]` (n <= 8):
+/// true if every root has a negative real part.
+pub fn hurwitz<T: RealField + Copy, const N: usize>(c: &[T; N]) -> bool {
+    // Coefficients highest power first: a[0] = 1, a[k] = c[N-k].
+    let mut a = [T::zero(); 9];
+    for (k, slot) in a.iter_mut().enumerate().take(N + 1) {
+        *slot = if k == 0 { T::one() } else { c.get(N - k).copied().unwrap_or_else(T::zero) };
+    }
+    // Routh array rows, built two at a time.
+    let mut r0 = [T::zero(); 5];
+    let mut r1 = [T::zero(); 5];
+    for (i, v) in a.iter().enumerate().take(N + 1) {
+        let row = if i % 2 == 0 { &mut r0 } else { &mut r1 };
+        if let Some(slot) = row.get_mut(i / 2) {
+            *slot = *v;
+        }
+    }
+    // r1 holds row `idx` of the Routh array; the array has rows 0..=N.
+    for idx in 1..=N {
+        if !(r0[0] > T::zero() && r1[0] > T::zero()) {
+            return false;
+        }
+        if idx == N {
+            return true;
+        }
+        let lead = r1[0];
+        let mut next = [T::zero(); 5];
+        for (j, slot) in next.iter_mut().enumerate().take(4) {
+            let a0 = r0.get(j + 1).copied().unwrap_or_else(T::zero);
+            let a1 = r1.get(j + 1).copied().unwrap_or_else(T::zero);
+            *slot = (lead * a0 - r0[0] * a1) / lead;
+        }
+        r0 = r1;
+        r1 = next;
+    }
+    true
 }

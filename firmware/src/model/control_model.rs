@@ -218,6 +218,32 @@ impl<T: RealField + Copy> ControlModel<T> {
         self.m_inv * force
     }
 
+    /// Heave/pitch trim per unit `sin(theta)` at surge speed `u_s`: the steady `(w, delta_D)`
+    /// that hold a pitch angle against the restoring moment, from the heave and pitch force
+    /// balances with `q = 0` (linear damping, fin force, Munk moment `(m33 - m11) u w`):
+    /// `-D_ww w + B_wd delta = 0`, `(-D_qw + (m33 - m11) u) w + B_qd delta = z_G W sin(theta)`.
+    /// Returns `(w, delta_D)` per unit `sin(theta)`, or zeros if the balance is singular (no
+    /// fin authority). Why: the paper's `x1d` asks for `w = 0`, which is not an equilibrium
+    /// once a pitch angle must be held against BG; the sliding surface then trades pitch error
+    /// for heave speed and the vehicle settles off the path (measured in the case study).
+    pub fn pitch_trim(&self, u_s: T) -> (T, T) {
+        let p = &self.p;
+        let d = self.damping_linear(u_s);
+        let b = self.actuation(u_s);
+        let a11 = -d[(W, W)];
+        let a12 = b[(W, 1)];
+        let a21 = -d[(Q, W)] + (p.m33 - p.m11) * u_s;
+        let a22 = b[(Q, 1)];
+        let det = a11 * a22 - a12 * a21;
+        let scale = (a11.abs() + a21.abs()) * (a12.abs() + a22.abs());
+        if !(det.abs() > scale * nalgebra::convert::<f64, T>(1e-9)) || !det.is_finite() {
+            return (T::zero(), T::zero());
+        }
+        // [w; delta] = inv([[a11, a12], [a21, a22]]) [0; z_G W]
+        let rhs = p.zg_w;
+        (-a12 * rhs / det, a11 * rhs / det)
+    }
+
     /// Full model acceleration `nu_dot` at the true speed (for tests and prediction).
     pub fn acceleration(&self, nu: &Vec5<T>, theta: T, tau: &SVector<T, 3>) -> Vec5<T> {
         let u = nu[U];

@@ -1,0 +1,80 @@
+//! The hardware edge: bytes in, decoded requests to the autopilot, replies framed out.
+//!
+//! The serial port is an `embedded_io::Write` byte sink (a UART, an in-process pipe and a pty
+//! are three implementations of the same thing); received bytes are handed in as they arrive,
+//! in chunks of any size, so the same code serves an interrupt-driven UART and a host pipe.
+//! A damaged frame is dropped and counted by the decoder; the counters reach the host in
+//! telemetry.
+
+use crate::autopilot::Autopilot;
+use embedded_io::Write;
+use protocol::{encode_host_bound, HostBound, VehicleDecoder, MAX_HOST_BOUND_FRAME};
+
+/// Why a reply could not be sent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkError<E> {
+    /// The byte sink failed.
+    Write(E),
+    /// A reply did not fit the frame buffer (a protocol sizing bug; the reply is dropped).
+    Encode(protocol::FrameError),
+}
+
+/// The autopilot behind its serial link.
+#[derive(Debug)]
+pub struct FirmwareLink {
+    /// The autopilot.
+    pub autopilot: Autopilot,
+    decoder: VehicleDecoder,
+    tx: [u8; MAX_HOST_BOUND_FRAME],
+}
+
+impl FirmwareLink {
+    /// Wraps an autopilot.
+    pub fn new(autopilot: Autopilot) -> Self {
+        Self { autopilot, decoder: VehicleDecoder::new(), tx: [0; MAX_HOST_BOUND_FRAME] }
+    }
+
+    /// Receiver counters (frames accepted and dropped by cause).
+    pub fn counters(&self) -> protocol::LinkCounters {
+        self.decoder.counters()
+    }
+
+    /// Feeds received bytes; every decoded request is handled and its replies written to
+    /// `out`. Returns the number of requests handled.
+    pub fn on_bytes<W: Write>(
+        &mut self,
+        bytes: &[u8],
+        out: &mut W,
+    ) -> Result<usize, LinkError<W::Error>> {
+        let mut handled = 0usize;
+        for &b in bytes {
+            if let Some(Ok(msg)) = self.decoder.push(b) {
+                self.autopilot.set_link_counters(self.decoder.counters());
+                let replies = self.autopilot.handle(&msg);
+                for r in replies.iter() {
+                    self.send(r, out)?;
+                }
+                handled = handled.saturating_add(1);
+            }
+        }
+        Ok(handled)
+    }
+
+    /// Board-time watchdog (see [`Autopilot::board_tick`]); sends the failsafe command when it
+    /// fires. Returns true if it fired.
+    pub fn tick<W: Write>(&mut self, now_ms: u32, out: &mut W) -> Result<bool, LinkError<W::Error>> {
+        match self.autopilot.board_tick(now_ms) {
+            Some(cmd) => {
+                self.send(&HostBound::Actuator(cmd), out)?;
+                Ok(true)
+            }
+            None => Ok(false),
+        }
+    }
+
+    /// Frames and writes one message.
+    pub fn send<W: Write>(&mut self, msg: &HostBound, out: &mut W) -> Result<(), LinkError<W::Error>> {
+        let frame = encode_host_bound(msg, &mut self.tx).map_err(LinkError::Encode)?;
+        out.write_all(frame).map_err(LinkError::Write)
+    }
+}

@@ -1,0 +1,66 @@
+//! `host-sim`: runs scenarios against the autopilot firmware.
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use host_sim::report::{print_table, write_all};
+use host_sim::runner::{run_in_process, RunOptions};
+use host_sim::scenario::Scenario;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(version, about = "HUGIN 6-DOF simulator that flies the autopilot firmware in lock-step")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run one scenario (default: the paper's HUGIN case study) and write the report.
+    Run {
+        /// Scenario TOML file (default: host-sim/scenarios/hugin-case-study.toml).
+        scenario: Option<PathBuf>,
+        /// Output directory for trajectory.csv, summary.json and the plots.
+        #[arg(long, default_value = "out/case-study")]
+        out: PathBuf,
+        /// Also write the raw link bytes to link-up.bin and link-down.bin.
+        #[arg(long)]
+        capture: bool,
+    },
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().cmd {
+        Cmd::Run { scenario, out, capture } => {
+            let s = match scenario {
+                Some(p) => Scenario::load(&p)?,
+                None => Scenario::case_study()?,
+            };
+            let bar = ProgressBar::new(1000);
+            bar.set_style(
+                ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            bar.set_message(s.name.clone());
+            let opts = RunOptions { capture, ..RunOptions::default() };
+            let started = std::time::Instant::now();
+            let outp = run_in_process(&s, &opts, &mut |f| bar.set_position((f * 1000.0) as u64))?;
+            bar.finish();
+            let wall = started.elapsed().as_secs_f64();
+            println!("{}", print_table(&outp.summary));
+            let sim = outp.samples.last().map_or(0.0, |x| x.t_s);
+            println!("simulated {sim:.1} s in {wall:.3} s wall ({:.0}x real time)", sim / wall.max(1e-9));
+            std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+            let files = write_all(&out, &outp.samples, &outp.summary, &outp.waypoints_ned_m)?;
+            if let Some(c) = outp.capture {
+                std::fs::write(out.join("link-up.bin"), &c.up)?;
+                std::fs::write(out.join("link-down.bin"), &c.down)?;
+            }
+            println!("wrote:");
+            for f in files {
+                println!("  {}", f.display());
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,215 @@
+//! The lock-step runner: the simulator owns time; it sends sensor frame k, waits for the
+//! command answering frame k (matched by sequence number), then integrates one control
+//! period (DESIGN.md 2, as PX4's lock-step does).
+
+use crate::link::{InProcessLink, Link};
+use crate::plant::{kinematics::wrap_angle, Plant, State};
+use crate::report::{mode_code, summarize, Sample, Summary};
+use crate::scenario::Scenario;
+use crate::sensors::{time_ms, SensorModel};
+use crate::session::{Capture, Session};
+use crate::vehicle::load_vehicle;
+use anyhow::{bail, Context, Result};
+use firmware::guidance::LegFrame;
+use firmware::link::FirmwareLink;
+use firmware::model::VehicleParams;
+use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
+use protocol::{Command, LinkCounters, Mode, ParamUpload, Telemetry, VehicleBound};
+use std::time::Duration;
+
+/// Everything a run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// One sample per control step.
+    pub samples: Vec<Sample>,
+    /// Metrics.
+    pub summary: Summary,
+    /// Way-points (NED, m) for plots.
+    pub waypoints_ned_m: Vec<[f64; 3]>,
+    /// Raw link bytes, if captured.
+    pub capture: Option<Capture>,
+    /// Host receiver counters.
+    pub host_counters: LinkCounters,
+    /// The vehicle's last telemetry.
+    pub last_telemetry: Option<Telemetry>,
+    /// Bytes sent to / received from the vehicle.
+    pub bytes_up_down: (u64, u64),
+}
+
+/// Options that do not belong in a scenario file.
+#[derive(Debug, Clone, Copy)]
+pub struct RunOptions {
+    /// Record the link bytes.
+    pub capture: bool,
+    /// Reply timeout for a lock-step exchange.
+    pub timeout: Duration,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self { capture: false, timeout: Duration::from_secs(2) }
+    }
+}
+
+/// The nominal (firmware) and truth (plant) vehicles of a scenario.
+pub fn vehicles(s: &Scenario) -> Result<(VehicleParams, VehicleParams)> {
+    let path = s.vehicle_path();
+    let nominal = load_vehicle(&path).with_context(|| format!("vehicle of scenario {}", s.name))?;
+    let truth = s.mismatch.apply(&nominal, &path)?;
+    Ok((nominal, truth))
+}
+
+/// The firmware as it would boot on a board, with the scenario's nominal vehicle.
+pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
+    let (nominal, _) = vehicles(s)?;
+    let cfg = AutopilotConfig { loop_period_s: s.period_s() as f32, ..AutopilotConfig::default() };
+    let ap = Autopilot::new(nominal, cfg, DEFAULT_TUNING)
+        .map_err(|e| anyhow::anyhow!("firmware rejected the vehicle or default tuning: {e:?}"))?;
+    Ok(InProcessLink::new(FirmwareLink::new(ap)))
+}
+
+/// Runs a scenario against the firmware in this process.
+pub fn run_in_process(s: &Scenario, opts: &RunOptions, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
+    run(s, in_process_link(s)?, opts, progress)
+}
+
+/// Runs a scenario over any link.
+pub fn run<L: Link>(
+    s: &Scenario,
+    link: L,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunOutput> {
+    let (_, truth) = vehicles(s)?;
+    let i = &s.initial;
+    let initial = State::from_arrays(
+        [
+            i.position_ned_m[0],
+            i.position_ned_m[1],
+            i.position_ned_m[2],
+            i.attitude_rad[0],
+            i.attitude_rad[1],
+            i.attitude_rad[2],
+        ],
+        [i.velocity_body_mps[0], i.velocity_body_mps[1], i.velocity_body_mps[2], 0.0, 0.0, 0.0],
+    );
+    let mut plant = Plant::new(&truth, s.plant_form, &s.integrator, &s.current, initial)?;
+    let mut sensors = SensorModel::new(&s.sensors)?;
+    let mut session = Session::new(link, opts.timeout, opts.capture);
+
+    // Handshake and uploads: each must be acked before the run starts.
+    let hb = session.heartbeat(protocol::HEARTBEAT)?;
+    if !protocol::schema_compatible(&hb) {
+        bail!("vehicle schema {hb:?} differs from the host's {:?}", protocol::HEARTBEAT);
+    }
+    let tuning = s.tuning.unwrap_or(DEFAULT_TUNING);
+    session.require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))?;
+    session.require(|seq| VehicleBound::Mission(s.mission_upload(seq)))?;
+    session.command(Command::Arm)?.map_err(|r| anyhow::anyhow!("arm refused: {r:?}"))?;
+    session.command(Command::Start)?.map_err(|r| anyhow::anyhow!("start refused: {r:?}"))?;
+
+    let dt = s.period_s();
+    let steps = (s.duration_s / dt).round() as u64;
+    let mut speed_steps = s.speed_profile.clone();
+    speed_steps.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    let mut next_speed = 0usize;
+    let waypoints: Vec<[f64; 3]> = s.mission.waypoints.iter().map(|w| w.position_ned_m).collect();
+    let legs: Vec<Option<LegFrame>> = waypoints
+        .windows(2)
+        .map(|p| LegFrame::new(p[0].map(|x| x as f32), p[1].map(|x| x as f32)))
+        .collect();
+    let mut samples = Vec::with_capacity(steps as usize + 1);
+    let mut last_tel = None;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        while let Some(st) = speed_steps.get(next_speed) {
+            if st.t_s > t + 1e-9 {
+                break;
+            }
+            session
+                .command(Command::SetSpeed(st.speed_mps as f32))?
+                .map_err(|r| anyhow::anyhow!("speed command at {} s refused: {r:?}", st.t_s))?;
+            next_speed += 1;
+        }
+        session.link_mut().board_time(time_ms(t))?;
+        let seq = u32::try_from(k + 1).context("sequence number overflow")?;
+        let frame = sensors.measure(seq, t, plant.state());
+        let (cmd, tel) = session.exchange(&frame)?;
+        if tel.is_some() {
+            last_tel = tel;
+        }
+        let state = *plant.state();
+        samples.push(sample(t, &state, &plant, &cmd, tel.as_ref(), &legs));
+        plant.step(&(&cmd).into(), dt)?;
+        if k % 50 == 0 {
+            progress(t / s.duration_s);
+        }
+        if cmd.mode == Mode::Complete {
+            break;
+        }
+    }
+    progress(1.0);
+    let summary = summarize(&samples, &s.speed_steps());
+    Ok(RunOutput {
+        samples,
+        summary,
+        waypoints_ned_m: waypoints,
+        host_counters: session.counters(),
+        bytes_up_down: session.byte_counts(),
+        capture: session.take_capture(),
+        last_telemetry: last_tel,
+    })
+}
+
+fn sample(
+    t: f64,
+    x: &State,
+    plant: &Plant,
+    cmd: &protocol::ActuatorCommand,
+    tel: Option<&Telemetry>,
+    legs: &[Option<LegFrame>],
+) -> Sample {
+    let leg_index = tel.map_or(0, |t| usize::from(t.active_leg));
+    // Truth path errors on the vehicle's active leg (the firmware's own view is in telemetry).
+    let pos = [x.eta[0] as f32, x.eta[1] as f32, x.eta[2] as f32];
+    let e = legs
+        .get(leg_index)
+        .copied()
+        .flatten()
+        .map(|l| l.errors(&pos, &[0.0; 3]))
+        .unwrap_or_default();
+    let act = plant.actuator_position();
+    let tv = |f: fn(&Telemetry) -> f32| tel.map_or(f64::NAN, |t| f64::from(f(t)));
+    Sample {
+        t_s: t,
+        north_m: x.eta[0],
+        east_m: x.eta[1],
+        down_m: x.eta[2],
+        roll_rad: wrap_angle(x.eta[3]),
+        pitch_rad: x.eta[4],
+        yaw_rad: wrap_angle(x.eta[5]),
+        u_mps: x.nu[0],
+        v_mps: x.nu[1],
+        w_mps: x.nu[2],
+        p_radps: x.nu[3],
+        q_radps: x.nu[4],
+        r_radps: x.nu[5],
+        rpm: act.rpm,
+        thrust_n: plant.thrust_n(),
+        delta_d_rad: act.dive_rudder_rad,
+        delta_s_rad: act.steering_rudder_rad,
+        cross_track_m: f64::from(e.cross_m),
+        vertical_track_m: f64::from(e.vertical_m),
+        along_track_m: f64::from(e.along_m),
+        theta_los_rad: tv(|t| t.los_rad[0]),
+        psi_los_rad: tv(|t| t.los_rad[1]),
+        theta_d_rad: tv(|t| t.reference[0]),
+        psi_d_rad: tv(|t| t.reference[1]),
+        u_d_mps: tv(|t| t.reference[2]),
+        sigma1: tv(|t| t.sliding[0]),
+        sigma2: tv(|t| t.sliding[1]),
+        mode: mode_code(cmd.mode),
+        status: cmd.status,
+        active_leg: tel.map_or(0, |t| t.active_leg),
+    }
+}

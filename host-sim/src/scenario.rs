@@ -1,0 +1,231 @@
+//! Scenario files (TOML): vehicle, plant form, way-points, speed profile, initial state,
+//! current, sensors, rates, duration and tuning.
+
+use crate::environment::CurrentConfig;
+use crate::plant::IntegratorConfig;
+use crate::sensors::SensorConfig;
+use crate::vehicle::{Mismatch, PlantForm};
+use protocol::ControllerTuning;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// Initial plant state.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialState {
+    /// Position (north, east, down), m.
+    pub position_ned_m: [f64; 3],
+    /// Attitude (roll, pitch, yaw), rad.
+    #[serde(default)]
+    pub attitude_rad: [f64; 3],
+    /// Body velocity (u, v, w), m/s.
+    #[serde(default)]
+    pub velocity_body_mps: [f64; 3],
+}
+
+/// One mission way-point.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointConfig {
+    /// Position (north, east, down), m.
+    pub position_ned_m: [f64; 3],
+    /// Speed on the leg ending here, m/s.
+    pub speed_mps: f64,
+}
+
+/// The mission uploaded at start.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionConfig {
+    /// Horizontal look-ahead Delta_y, m.
+    pub lookahead_horizontal_m: f64,
+    /// Vertical look-ahead Delta_z, m.
+    pub lookahead_vertical_m: f64,
+    /// Sphere-of-acceptance radius, m.
+    pub acceptance_radius_m: f64,
+    /// Way-points.
+    pub waypoints: Vec<WaypointConfig>,
+}
+
+/// A speed command at a given time (sent as `Command::SetSpeed`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedStep {
+    /// Simulated time at which the command is sent, s.
+    pub t_s: f64,
+    /// Desired surge speed, m/s.
+    pub speed_mps: f64,
+}
+
+/// A complete scenario.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// What the scenario shows.
+    #[serde(default)]
+    pub description: String,
+    /// Vehicle file, relative to the scenario file (or absolute).
+    pub vehicle: PathBuf,
+    /// Truth-plant form.
+    #[serde(default)]
+    pub plant_form: PlantForm,
+    /// Truth plant differs from the firmware's nominal model by these factors.
+    #[serde(default)]
+    pub mismatch: Mismatch,
+    /// Simulated duration, s.
+    pub duration_s: f64,
+    /// Control (sensor-frame) rate, Hz; default 10 (see firmware `AutopilotConfig`).
+    #[serde(default = "default_rate")]
+    pub control_rate_hz: f64,
+    /// Plant integrator.
+    #[serde(default)]
+    pub integrator: IntegratorConfig,
+    /// Initial state.
+    pub initial: InitialState,
+    /// Mission.
+    pub mission: MissionConfig,
+    /// Speed commands over time.
+    #[serde(default)]
+    pub speed_profile: Vec<SpeedStep>,
+    /// Ocean current.
+    #[serde(default)]
+    pub current: CurrentConfig,
+    /// Sensor errors.
+    #[serde(default)]
+    pub sensors: SensorConfig,
+    /// Controller tuning uploaded at start (default: the firmware's `DEFAULT_TUNING`).
+    #[serde(default)]
+    pub tuning: Option<ControllerTuning>,
+    /// Directory the relative paths are resolved against (set by the loader).
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+}
+
+fn default_rate() -> f64 {
+    10.0
+}
+
+/// A scenario could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario {path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The TOML is malformed or has unknown fields.
+    #[error("scenario {path}: {source}")]
+    Parse {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: toml::de::Error,
+    },
+    /// A value is out of range.
+    #[error("scenario {path}: `{field}` = {value} is out of range ({why})")]
+    Range {
+        /// File.
+        path: PathBuf,
+        /// Field.
+        field: &'static str,
+        /// Value.
+        value: f64,
+        /// Expected range.
+        why: &'static str,
+    },
+}
+
+/// The scenario shipped as the paper's case study (section VI).
+pub const CASE_STUDY_TOML: &str = include_str!("../scenarios/hugin-case-study.toml");
+
+/// Directory of the shipped scenarios.
+pub fn scenarios_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+}
+
+impl Scenario {
+    /// Loads and checks a scenario file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ScenarioError::Io { path: path.to_path_buf(), source })?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Self::parse(&text, path, base)
+    }
+
+    /// The shipped case study.
+    pub fn case_study() -> Result<Self, ScenarioError> {
+        Self::parse(CASE_STUDY_TOML, Path::new("hugin-case-study.toml"), scenarios_dir())
+    }
+
+    /// Parses scenario text; `path` names it in errors, `base_dir` resolves relative paths.
+    pub fn parse(text: &str, path: &Path, base_dir: PathBuf) -> Result<Self, ScenarioError> {
+        let mut s: Scenario = toml::from_str(text)
+            .map_err(|source| ScenarioError::Parse { path: path.to_path_buf(), source })?;
+        s.base_dir = base_dir;
+        let range = |field, value: f64, ok: bool, why| {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(ScenarioError::Range { path: path.to_path_buf(), field, value, why })
+            }
+        };
+        range("duration_s", s.duration_s, s.duration_s > 0.0 && s.duration_s <= 1e6, "(0, 1e6]")?;
+        range(
+            "control_rate_hz",
+            s.control_rate_hz,
+            (2.0..=100.0).contains(&s.control_rate_hz),
+            "[2, 100]",
+        )?;
+        for st in &s.speed_profile {
+            range("speed_profile.t_s", st.t_s, st.t_s >= 0.0, ">= 0")?;
+        }
+        Ok(s)
+    }
+
+    /// Absolute path of the vehicle file.
+    pub fn vehicle_path(&self) -> PathBuf {
+        if self.vehicle.is_absolute() {
+            self.vehicle.clone()
+        } else {
+            self.base_dir.join(&self.vehicle)
+        }
+    }
+
+    /// Control period, s.
+    pub fn period_s(&self) -> f64 {
+        1.0 / self.control_rate_hz
+    }
+
+    /// The mission as a protocol upload with request number `seq`.
+    pub fn mission_upload(&self, seq: u32) -> protocol::MissionUpload {
+        let mut waypoints = heapless::Vec::new();
+        for w in self.mission.waypoints.iter().take(protocol::MAX_WAYPOINTS) {
+            let p = w.position_ned_m.map(|x| x as f32);
+            let _ = waypoints.push(protocol::Waypoint { position_ned_m: p, speed_mps: w.speed_mps as f32 });
+        }
+        protocol::MissionUpload {
+            seq,
+            lookahead_horizontal_m: self.mission.lookahead_horizontal_m as f32,
+            lookahead_vertical_m: self.mission.lookahead_vertical_m as f32,
+            acceptance_radius_m: self.mission.acceptance_radius_m as f32,
+            waypoints,
+        }
+    }
+
+    /// The speed steps as (t, u_d) pairs for the summary, starting with the first leg speed.
+    pub fn speed_steps(&self) -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = self.speed_profile.iter().map(|s| (s.t_s, s.speed_mps)).collect();
+        if v.first().is_none_or(|s| s.0 > 0.0) {
+            if let Some(w) = self.mission.waypoints.get(1) {
+                v.insert(0, (0.0, w.speed_mps));
+            }
+        }
+        v
+    }
+}

@@ -1,0 +1,292 @@
+//! Streaming frame decoder: fixed capacity, fed arbitrary byte chunks, never panics.
+//!
+//! # Design
+//!
+//! Bytes are COBS-decoded as they arrive (the `cobs` crate's streaming state machine) into a
+//! buffer of `N` bytes, so `N` is the decoded size of the largest frame (payload + CRC), see
+//! [`VEHICLE_BOUND_DECODE_CAPACITY`] and [`HOST_BOUND_DECODE_CAPACITY`]. Every `0x00` ends a
+//! frame and resets the decoder, which is the resynchronisation rule: whatever happened inside
+//! one frame, the next frame starts clean.
+//!
+//! At each delimiter the frame is checked in this order, and the first failure is counted in
+//! [`LinkCounters`] (saturating): buffer overflow, COBS validity, length >= 4, CRC-32C over the
+//! payload, then postcard deserialisation of *exactly* the payload (trailing bytes are an error).
+//! Checking the CRC before deserialising keeps the counters honest: `crc_errors` counts line
+//! damage, `decode_errors` counts frames that arrived intact but do not fit the schema.
+//!
+//! **Recovery of a run-in frame.** If the delimiter after frame A is destroyed, A and the frame
+//! after it, B, arrive as one frame; it fails the checks above. Its decoded bytes still *begin*
+//! with A's payload and A's CRC, so a rejected frame gets a second chance: if a complete message
+//! followed by a matching CRC-32C can be read from the start of its decoded bytes (postcard's
+//! CRC flavor, which ignores what follows), that message is accepted. The CRC protects the
+//! recovered message exactly as it protects a normal one (a random match has probability
+//! 2^-32); B is lost and counted. This keeps "one damaged byte costs at most one frame" true for
+//! delimiters too. The same rule accepts a frame whose damage lies only in COBS bytes *after*
+//! the CRC (its message and CRC bytes are intact).
+//!
+//! Empty frames (consecutive delimiters) are ignored and not counted, so a sender may emit a
+//! lone `0x00` to flush line noise before a frame.
+
+use core::fmt;
+use core::marker::PhantomData;
+
+use cobs::{DecodeResult, DecoderState};
+use serde::de::DeserializeOwned;
+
+use crate::error::FrameError;
+use crate::framing::{CRC32C, CRC_LEN, DELIMITER};
+use crate::messages::{HostBound, LinkCounters, VehicleBound};
+use crate::size::{HOST_BOUND_DECODE_CAPACITY, VEHICLE_BOUND_DECODE_CAPACITY};
+
+/// Decoder of host-to-vehicle frames (the vehicle's receiver), sized for every message kind.
+pub type VehicleDecoder = Decoder<VehicleBound, VEHICLE_BOUND_DECODE_CAPACITY>;
+
+/// Decoder of vehicle-to-host frames (the host's receiver), sized for every message kind.
+pub type HostDecoder = Decoder<HostBound, HOST_BOUND_DECODE_CAPACITY>;
+
+/// Streaming decoder of frames carrying messages of type `T`, with an `N`-byte buffer for the
+/// decoded frame (payload + 4 CRC bytes).
+pub struct Decoder<T, const N: usize> {
+    buf: [u8; N],
+    /// Decoded bytes of the current frame held in `buf`.
+    len: usize,
+    /// The current frame had more than `N` decoded bytes; the excess was discarded.
+    overfull: bool,
+    cobs: DecoderState,
+    counters: LinkCounters,
+    msg: PhantomData<fn() -> T>,
+}
+
+impl<T: DeserializeOwned, const N: usize> Decoder<T, N> {
+    /// An empty decoder with zero counters.
+    pub const fn new() -> Self {
+        Self {
+            buf: [0; N],
+            len: 0,
+            overfull: false,
+            cobs: DecoderState::Idle,
+            counters: LinkCounters {
+                frames_ok: 0,
+                crc_errors: 0,
+                cobs_errors: 0,
+                decode_errors: 0,
+                overflow_errors: 0,
+            },
+            msg: PhantomData,
+        }
+    }
+
+    /// Feeds one received byte. Returns `Some` when the byte was a delimiter that ended a
+    /// non-empty frame: the message, or why the frame was dropped (already counted). A message
+    /// recovered from a run-in frame (module docs) is returned as `Ok`; the rejected frame it
+    /// came from is counted as an error as well.
+    pub fn push(&mut self, byte: u8) -> Option<Result<T, FrameError>> {
+        if byte != DELIMITER {
+            // Non-zero bytes never fail in the COBS state machine; they yield a data byte or
+            // are a code byte.
+            if let Ok(DecodeResult::DataContinue(data)) = self.cobs.feed(byte) {
+                self.store(data);
+            }
+            return None;
+        }
+        // The delimiter also returns the COBS state machine to idle.
+        let cobs = self.cobs.feed(DELIMITER);
+        let len = core::mem::take(&mut self.len);
+        let overfull = core::mem::take(&mut self.overfull);
+        let body = self.buf.get(..len).unwrap_or(&[]);
+        let checked = match cobs {
+            Ok(DecodeResult::NoData) => return None, // empty frame
+            _ if overfull => Err(FrameError::DecodeOverfull { capacity: N }),
+            Ok(DecodeResult::DataComplete) => decode_body(body),
+            _ => Err(FrameError::DecodeCobs { decoded_len: len }),
+        };
+        let result = match checked {
+            Ok(msg) => Ok(msg),
+            Err(error) => {
+                count_error(&mut self.counters, error);
+                recover_run_in(body).ok_or(error)
+            }
+        };
+        if result.is_ok() {
+            self.counters.frames_ok = self.counters.frames_ok.saturating_add(1);
+        }
+        Some(result)
+    }
+
+    /// Feeds a chunk of received bytes (any length, any alignment to frames). The returned
+    /// iterator yields one item per completed frame; bytes it has not reached yet are not
+    /// consumed, so drain it (a `for` loop does).
+    pub fn feed<'d, 'c>(&'d mut self, chunk: &'c [u8]) -> Frames<'d, 'c, T, N> {
+        Frames {
+            decoder: self,
+            rest: chunk,
+        }
+    }
+
+    /// Link counters since construction.
+    pub fn counters(&self) -> LinkCounters {
+        self.counters
+    }
+
+    /// True while bytes of an unfinished frame are buffered (no delimiter seen yet).
+    pub fn is_mid_frame(&self) -> bool {
+        !matches!(self.cobs, DecoderState::Idle)
+    }
+
+    /// Drops the unfinished frame, if any (e.g. after a link reset). Counters are kept.
+    pub fn reset(&mut self) {
+        self.len = 0;
+        self.overfull = false;
+        self.cobs = DecoderState::Idle;
+    }
+
+    fn store(&mut self, data: u8) {
+        match self.buf.get_mut(self.len) {
+            Some(slot) => {
+                *slot = data;
+                self.len += 1;
+            }
+            None => self.overfull = true,
+        }
+    }
+}
+
+impl<T: DeserializeOwned, const N: usize> Default for Decoder<T, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T, const N: usize> fmt::Debug for Decoder<T, N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Decoder")
+            .field("capacity", &N)
+            .field("buffered", &self.len)
+            .field("overfull", &self.overfull)
+            .field("counters", &self.counters)
+            .finish()
+    }
+}
+
+/// Iterator over the frames completed by one chunk, see [`Decoder::feed`].
+#[must_use = "frames are decoded lazily: iterate to consume the chunk"]
+pub struct Frames<'d, 'c, T, const N: usize> {
+    decoder: &'d mut Decoder<T, N>,
+    rest: &'c [u8],
+}
+
+impl<'c, T, const N: usize> Frames<'_, 'c, T, N> {
+    /// The part of the chunk not yet fed to the decoder.
+    pub fn remaining(&self) -> &'c [u8] {
+        self.rest
+    }
+}
+
+impl<T: DeserializeOwned, const N: usize> Iterator for Frames<'_, '_, T, N> {
+    type Item = Result<T, FrameError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        while let Some((&byte, rest)) = self.rest.split_first() {
+            self.rest = rest;
+            if let Some(item) = self.decoder.push(byte) {
+                return Some(item);
+            }
+        }
+        None
+    }
+}
+
+/// Checks one COBS-decoded frame: payload, then its CRC, exactly.
+fn decode_body<T: DeserializeOwned>(body: &[u8]) -> Result<T, FrameError> {
+    let Some((payload, crc)) = body.split_last_chunk::<CRC_LEN>() else {
+        return Err(FrameError::DecodeTooShort { len: body.len() });
+    };
+    let received = u32::from_le_bytes(*crc);
+    let computed = CRC32C.checksum(payload);
+    if received != computed {
+        return Err(FrameError::DecodeCrc { received, computed });
+    }
+    match postcard::take_from_bytes::<T>(payload) {
+        Ok((msg, [])) => Ok(msg),
+        _ => Err(FrameError::DecodeDeserialize {
+            payload_len: payload.len(),
+        }),
+    }
+}
+
+/// A message and its matching CRC at the start of a rejected frame, see the module docs.
+fn recover_run_in<T: DeserializeOwned>(body: &[u8]) -> Option<T> {
+    postcard::de_flavors::crc::take_from_bytes_u32::<T>(body, CRC32C.digest())
+        .ok()
+        .map(|(msg, _rest)| msg)
+}
+
+fn count_error(counters: &mut LinkCounters, error: FrameError) {
+    let counter = match error {
+        FrameError::DecodeCrc { .. } | FrameError::DecodeTooShort { .. } => {
+            &mut counters.crc_errors
+        }
+        FrameError::DecodeCobs { .. } => &mut counters.cobs_errors,
+        FrameError::DecodeOverfull { .. } => &mut counters.overflow_errors,
+        FrameError::DecodeDeserialize { .. }
+        | FrameError::EncodeBufferFull { .. }
+        | FrameError::EncodeSerialize => &mut counters.decode_errors,
+    };
+    *counter = counter.saturating_add(1);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::framing::encode;
+    use std::vec::Vec;
+
+    fn frame(msg: &HostBound) -> Vec<u8> {
+        let mut buf = [0u8; 256];
+        encode(msg, &mut buf).unwrap().to_vec()
+    }
+
+    #[test]
+    fn counters_saturate() {
+        let mut d = HostDecoder::new();
+        d.counters = LinkCounters {
+            frames_ok: u32::MAX,
+            crc_errors: u32::MAX,
+            cobs_errors: u32::MAX,
+            decode_errors: u32::MAX,
+            overflow_errors: u32::MAX,
+        };
+        let good = frame(&HostBound::Ack(7));
+        let mut bad_crc = good.clone();
+        bad_crc[1] ^= 0x01;
+        let stream = [&good[..], &bad_crc, &[0x05, 0x01, 0x00], &[0xff; 300], &[0]].concat();
+        let n = d.feed(&stream).count();
+        assert_eq!(n, 4);
+        assert_eq!(d.counters.frames_ok, u32::MAX);
+        assert_eq!(d.counters.crc_errors, u32::MAX);
+        assert_eq!(d.counters.cobs_errors, u32::MAX);
+        assert_eq!(d.counters.overflow_errors, u32::MAX);
+    }
+
+    #[test]
+    fn zero_capacity_decoder_only_overflows() {
+        let mut d = Decoder::<HostBound, 0>::new();
+        let got: Vec<_> = d.feed(&frame(&HostBound::Ack(1))).collect();
+        assert_eq!(got, [Err(FrameError::DecodeOverfull { capacity: 0 })]);
+    }
+
+    #[test]
+    fn mid_frame_and_reset() {
+        let mut d = HostDecoder::new();
+        let f = frame(&HostBound::Ack(3));
+        assert!(d.feed(&f[..3]).next().is_none());
+        assert!(d.is_mid_frame());
+        d.reset();
+        assert!(!d.is_mid_frame());
+        // The tail of the dropped frame is one bad frame; the next frame is clean.
+        let got: Vec<_> = d.feed(&[&f[3..], &f[..]].concat()).collect();
+        assert_eq!(got.len(), 2);
+        assert!(got[0].is_err());
+        assert_eq!(got[1], Ok(HostBound::Ack(3)));
+    }
+}

@@ -1,0 +1,134 @@
+//! Frame encoding: postcard payload, CRC-32C, COBS, `0x00` delimiter.
+//!
+//! # Design
+//!
+//! The frame is built in one pass by stacking postcard flavors:
+//! `CrcModifier(Cobs(Slice(buf)))`. The CRC flavor digests every payload byte and appends the
+//! CRC little-endian; the COBS flavor stuffs payload and CRC and appends the delimiter. No
+//! intermediate buffer is needed, so the vehicle encodes straight into its UART transmit buffer.
+//!
+//! The CRC is CRC-32C (Castagnoli, `crc::CRC_32_ISCSI`: polynomial `0x1EDC6F41`, reflected,
+//! init and xor-out `0xFFFFFFFF`, check value `0xE3069283`). It is chosen over the Ethernet
+//! CRC-32 for its larger Hamming distance at our frame lengths (HD 6 up to 5243 bits, which
+//! covers the largest 535-byte body, against HD 5 above 268 bits for the Ethernet polynomial;
+//! Koopman, "32-Bit Cyclic Redundancy Codes for Internet Applications", DSN 2002).
+
+use crc::{Crc, CRC_32_ISCSI};
+use postcard::ser_flavors::{crc::CrcModifier, Cobs, Slice};
+use serde::Serialize;
+
+use crate::error::FrameError;
+use crate::messages::{HostBound, VehicleBound};
+
+/// Length of the CRC appended to every payload, bytes (little-endian CRC-32C).
+pub const CRC_LEN: usize = 4;
+
+/// The frame delimiter; COBS guarantees no other byte of a frame is zero.
+pub const DELIMITER: u8 = 0x00;
+
+/// The CRC of every frame: CRC-32C (Castagnoli), see the module documentation.
+pub static CRC32C: Crc<u32> = Crc::<u32>::new(&CRC_32_ISCSI);
+
+/// Encodes `msg` as one complete frame into `buf` and returns the frame, delimiter included.
+///
+/// Fails with [`FrameError::EncodeBufferFull`] if `buf` is too short; the size constants in
+/// [`crate::size`] give buffers that always suffice.
+pub fn encode<'b, T>(msg: &T, buf: &'b mut [u8]) -> Result<&'b [u8], FrameError>
+where
+    T: Serialize + ?Sized,
+{
+    let buffer_len = buf.len();
+    let map = |e: postcard::Error| match e {
+        postcard::Error::SerializeBufferFull => FrameError::EncodeBufferFull { buffer_len },
+        _ => FrameError::EncodeSerialize,
+    };
+    let cobs = Cobs::try_new(Slice::new(buf)).map_err(map)?;
+    let frame = postcard::serialize_with_flavor(msg, CrcModifier::new(cobs, CRC32C.digest()))
+        .map_err(map)?;
+    Ok(frame)
+}
+
+/// Encodes a host-to-vehicle message; a buffer of
+/// [`MAX_VEHICLE_BOUND_FRAME`](crate::size::MAX_VEHICLE_BOUND_FRAME) bytes always suffices.
+pub fn encode_vehicle_bound<'b>(
+    msg: &VehicleBound,
+    buf: &'b mut [u8],
+) -> Result<&'b [u8], FrameError> {
+    encode(msg, buf)
+}
+
+/// Encodes a vehicle-to-host message; a buffer of
+/// [`MAX_HOST_BOUND_FRAME`](crate::size::MAX_HOST_BOUND_FRAME) bytes always suffices.
+pub fn encode_host_bound<'b>(msg: &HostBound, buf: &'b mut [u8]) -> Result<&'b [u8], FrameError> {
+    encode(msg, buf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::size::frame_len;
+
+    #[test]
+    fn crc_is_crc32c_check_value() {
+        // The catalogue check value of CRC-32C over the ASCII digits 1..9.
+        assert_eq!(CRC32C.checksum(b"123456789"), 0xE306_9283);
+    }
+
+    #[test]
+    fn frame_is_cobs_of_payload_and_le_crc() {
+        let msg = HostBound::Ack(0x1234_5678);
+        let mut buf = [0u8; 64];
+        let frame = encode(&msg, &mut buf).unwrap().to_vec();
+        let payload = {
+            let mut p = [0u8; 64];
+            postcard::to_slice(&msg, &mut p).unwrap().to_vec()
+        };
+        assert_eq!(*frame.last().unwrap(), DELIMITER);
+        assert!(!frame[..frame.len() - 1].contains(&0));
+        let mut body = frame[..frame.len() - 1].to_vec();
+        let n = cobs::decode_in_place(&mut body).unwrap();
+        let body = &body[..n];
+        let (p, crc) = body.split_at(body.len() - CRC_LEN);
+        assert_eq!(p, &payload[..]);
+        assert_eq!(crc, CRC32C.checksum(&payload).to_le_bytes());
+    }
+
+    #[test]
+    fn every_short_buffer_fails_cleanly() {
+        let msg = HostBound::Ack(u32::MAX);
+        let mut big = [0u8; 64];
+        let need = encode(&msg, &mut big).unwrap().len();
+        for len in 0..need {
+            let mut buf = [0u8; 64];
+            assert_eq!(
+                encode(&msg, &mut buf[..len]),
+                Err(FrameError::EncodeBufferFull { buffer_len: len })
+            );
+        }
+        let mut buf = [0u8; 64];
+        assert_eq!(encode(&msg, &mut buf[..need]).unwrap().len(), need);
+    }
+
+    /// `frame_len` is attained by all-non-zero bodies, including the 254-byte run boundary
+    /// where postcard's encoder closes the run with an extra `0x01` code.
+    #[test]
+    fn frame_len_is_tight_at_cobs_run_boundaries() {
+        // A byte slice serialises as a varint length (2 non-zero bytes here) and its bytes.
+        for payload_len in [249, 250, 251, 504, 505] {
+            let data_len = payload_len - 2;
+            let mut payload = [0u8; 600];
+            let fill = (1..=255u8)
+                .find(|&b| {
+                    let data = [b; 600];
+                    let p = postcard::to_slice(&data[..data_len], &mut payload).unwrap();
+                    assert_eq!(p.len(), payload_len);
+                    !p.contains(&0) && !CRC32C.checksum(p).to_le_bytes().contains(&0)
+                })
+                .unwrap();
+            let data = [fill; 600];
+            let mut buf = [0u8; 600];
+            let frame = encode(&data[..data_len], &mut buf).unwrap();
+            assert_eq!(frame.len(), frame_len(payload_len), "payload {payload_len}");
+        }
+    }
+}
