@@ -55,14 +55,14 @@ impl Default for AutopilotConfig {
             recovery_frames: 10,
             max_depth_m: 1000.0,
             max_pitch_rad: 1.2,
-            min_authority_speed_mps: 0.5,
+            min_authority_speed_mps: 0.3,
             thrust_weight: 0.0,
             max_speed_mps: 3.0,
             pole_reference_speed_mps: 1.5,
             pitch_rate_max_radps: 0.1,
             yaw_rate_max_radps: 0.12,
             angle_accel_max_radps2: 0.05,
-            speed_accel_max_mps2: 0.1,
+            speed_accel_max_mps2: 0.14,
         }
     }
 }

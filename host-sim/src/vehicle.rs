@@ -96,8 +96,8 @@ pub enum VehicleError {
         path: PathBuf,
         /// Dotted field name, e.g. `mass.m15`.
         field: &'static str,
-        /// Its value.
-        value: f64,
+        /// Its value (as stored, f32).
+        value: f32,
         /// What it should satisfy.
         reason: String,
     },
@@ -158,7 +158,7 @@ pub fn check_vehicle(params: &VehicleParams, origin: &Path) -> Result<(), Vehicl
         Err(VehicleError::Inconsistent {
             path: origin.to_path_buf(),
             field,
-            value: f64::from(value),
+            value,
             reason,
         })
     };

@@ -118,8 +118,9 @@ fn vehicle_at_rest_without_thrust_drifts_with_the_current() {
 #[test]
 fn slowly_varying_current_is_followed_by_a_drifting_vehicle() {
     // Gauss-Markov current; a neutral vehicle without thrust that already moves with the
-    // current keeps moving with it (relative velocity stays zero: the vehicle is a fluid
-    // parcel, plant::dynamics design note on varying currents).
+    // current keeps moving with it: the relative velocity stays zero (the model carries a
+    // neutral vehicle like the surrounding water, plant::dynamics design note), which needs
+    // the R^T v_c_dot term of nu_c_dot.
     let cfg = CurrentConfig {
         velocity_ned_mps: [0.2, 0.0, 0.0],
         variation: CurrentVariation::GaussMarkov {

@@ -88,3 +88,44 @@ fn even_one_substep_per_control_period_is_accurate_to_a_millimetre() {
     println!("1 vs 20 sub-steps: {d:.3e} m");
     assert!(d < 1e-3, "{d}");
 }
+
+#[test]
+fn nan_demands_are_flown_as_neutral_and_counted() {
+    // A NaN command must not reach the state: the plant flies it as 0 RPM / 0 rad, exactly
+    // like an explicit neutral command, and counts it.
+    let p = hugin_1000().unwrap();
+    let s0 = State::from_arrays(
+        [0.0, 0.0, 30.0, 0.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    let mk = || {
+        let mut plant = Plant::new(
+            &p,
+            PlantForm::Realistic,
+            &IntegratorConfig::default(),
+            &CurrentConfig::default(),
+            s0,
+        )
+        .unwrap();
+        plant.set_actuator_position(ActuatorPosition {
+            rpm: 153.0,
+            dive_rudder_rad: 0.05,
+            steering_rudder_rad: -0.05,
+        });
+        plant
+    };
+    let (mut a, mut b) = (mk(), mk());
+    let nan = ActuatorDemand {
+        rpm: f64::NAN,
+        dive_rudder_rad: f64::NAN,
+        steering_rudder_rad: f64::NAN,
+    };
+    for _ in 0..100 {
+        a.step(&nan, 0.1).unwrap();
+        b.step(&ActuatorDemand::default(), 0.1).unwrap();
+    }
+    assert_eq!(a.state(), b.state());
+    assert!(a.state().nu.iter().all(|x| x.is_finite()));
+    assert_eq!(a.actuators().non_finite_counts().total(), 300);
+    assert_eq!(b.actuators().non_finite_counts().total(), 0);
+}

@@ -8,13 +8,22 @@
 //! of `firmware::model::params` and restoring forces for CG below CB.
 //!
 //! # Design
-//! - Ocean current: for an irrotational, constant current (and a body whose mass equals its
-//!   displaced mass, which makes a slowly varying uniform current exact too), the rigid-body
-//!   terms in absolute velocity equal the same terms in relative velocity,
+//! - Ocean current: for an irrotational, constant current the rigid-body terms in absolute
+//!   velocity equal the same terms in relative velocity,
 //!   `M_RB nu_dot + C_RB(nu) nu = M_RB nu_r_dot + C_RB(nu_r) nu_r` (Fossen (2011) section
-//!   8.3; Fossen, "How to incorporate wind, waves and ocean currents...", MCMC 2012). So the whole model is written in `nu_r` and the
-//!   state keeps the ground-relative `nu`: `nu_dot = nu_r_dot + nu_c_dot` with
-//!   `nu_c = (R^T v_c, 0)`, `nu_c_dot = (R^T v_c_dot - omega x R^T v_c, 0)`.
+//!   8.3; Fossen, "How to incorporate wind, waves and ocean currents in the marine craft
+//!   equations of motion", IFAC MCMC 2012). So the model with hydrodynamic terms in nu_r
+//!   and rigid-body terms in nu can be written wholly in `nu_r`, while the state keeps the
+//!   ground-relative `nu`: `nu_dot = nu_r_dot + nu_c_dot` with `nu_c = (R^T v_c, 0)`,
+//!   `nu_c_dot = (R^T v_c_dot - omega x R^T v_c, 0)`.
+//!   For a slowly varying uniform current (Froude-Krylov force at the CB plus added mass
+//!   on the relative acceleration) this neglects `(W - B)/g R^T v_c_dot` and
+//!   `m r_g x R^T v_c_dot`: zero for a constant current; for the neutral HUGIN
+//!   (z_g = 6.6 cm) 0.08 N m at a 1e-3 m/s^2 current change, the BG restoring moment of
+//!   1e-4 rad of pitch.
+//! - M is used whole: the vehicle file gives M = M_RB + M_A, not the split, and C(nu_r) nu_r
+//!   from the whole M equals C_RB(nu_r) nu_r + C_A(nu_r) nu_r because Theorem 3.2 is linear
+//!   in M.
 //! - Everything is fixed-size (nalgebra `Matrix6`/`Vector6`), no allocation: the derivative
 //!   is evaluated four times per RK4 sub-step.
 //! - All functions return the terms with the sign they have on the left-hand side of the

@@ -14,10 +14,12 @@
 //!   values at the sub-step ends (exact for a slewing rudder, second order for the propeller
 //!   lag), and the current is sampled at each RK4 stage time, so RK4 keeps its order on
 //!   smooth segments.
-//! - Default 5 sub-steps at 10 Hz (h = 20 ms): the fastest plant mode is roll (about
-//!   2.6 rad/s natural frequency, damping rate d44/m44 = 1.6 /s); RK4's stability limit is
-//!   |lambda h| < 2.8, and the accuracy test (`tests/plant_integration.rs`) shows the
-//!   trajectory changes by far less than 1 cm when h is halved.
+//! - Default 5 sub-steps at 10 Hz (h = 20 ms): the fastest plant mode is roll
+//!   (-0.82 +- 2.55i /s at 4 kn, |lambda h| = 0.05, far inside RK4's stability limit of
+//!   about 2.8). Measured (`tests/plant_integration.rs`): a 100 s open-loop manoeuvre changes
+//!   by 5e-9 m when h is halved, and even 1 sub-step is within 3e-6 m; the default leaves
+//!   margin for closed-loop rudder activity (every command is a new slew corner, where the
+//!   input is only piecewise smooth) at about 3 ms of wall time per 150 s run.
 //! - Yaw and roll are integrated unwrapped (continuous); the sensor model wraps them.
 #![warn(missing_docs)]
 

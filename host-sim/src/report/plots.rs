@@ -418,9 +418,7 @@ impl<'a> Panel<'a> {
             .lines
             .iter()
             .map(|l| l.label.chars().count())
-            .chain([10])
-            .max()
-            .unwrap_or(10);
+            .fold("way-points".len(), usize::max);
         // Legend size at LABEL_PX: a 28 px sample line, the label, padding; plus its margin.
         let box_px = (70.0 + 9.0 * chars as f64, 30.0 + 22.0 * entries as f64);
         let (bw, bh) = (
