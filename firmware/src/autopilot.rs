@@ -22,11 +22,9 @@ use crate::control::{
 use crate::gains::{GainSchedule, SynthesisError, SynthesisTuning};
 use crate::guidance::{los_angles, los_rates, IntegralLos, LegSwitch, Mission};
 use crate::math::{clamp, wrap_pi};
-use crate::model::control_model::{Q, R, U, V, W};
 use crate::model::{ControlModel, ParamError, Vec5, VehicleParams};
 use heapless::Vec;
 use libm::{cosf, sinf};
-use nalgebra::{SMatrix, SVector};
 use protocol::{
     status, valid, ActuatorCommand, Command, ControllerTuning, FailsafeReason, Heartbeat,
     HostBound, LinkCounters, Mode, NackReason, SensorFrame, Telemetry, VehicleBound,
@@ -70,7 +68,7 @@ pub fn validate_tuning(t: &ControllerTuning, loop_period_s: f32) -> Result<(), N
     if t.surge_pitch_poles
         .iter()
         .chain(t.yaw_poles.iter())
-        .any(|p| !(*p < 0.0))
+        .any(|p| p.partial_cmp(&0.0) != Some(core::cmp::Ordering::Less))
     {
         return Err(NackReason::UnstablePoles);
     }
@@ -573,7 +571,11 @@ impl Autopilot {
         );
         // Pitch-reference limit: the tuning's limit, and no more than the fins can hold at this
         // speed with a quarter of their travel in reserve (trim deflection <= 0.75 max).
-        let u_s = clamp(u, crate::gains::SCHEDULE_SPEEDS_MPS[0], 3.0);
+        let u_s = clamp(
+            u,
+            crate::gains::schedule::SCHEDULE_MIN_MPS,
+            crate::gains::schedule::SCHEDULE_MAX_MPS,
+        );
         let (w_per_sin, delta_per_sin) = self.model.pitch_trim(u_s.max(st.speed_ref.speed));
         let sin_fin = if delta_per_sin.abs() > 1e-6 {
             0.75 * self.limits.rudder_max_rad / delta_per_sin.abs()
@@ -634,9 +636,9 @@ impl Autopilot {
 
         // Model terms at the scheduling speed.
         let nu = Vec5::<f32>::new(u, v, w, q, r);
-        let a = self.model.a_matrix(u_s);
-        let b = self.model.b_matrix(u_s);
-        let f_nl = self.model.nonlinear_term(&nu, theta, u_s);
+        let (a1, b1) = self.model.surge_pitch_block(u_s);
+        let (a2, _) = self.model.yaw_block(u_s);
+        let (f1, f2) = ControlModel::split(&self.model.nonlinear_term(&nu, theta, u_s));
         let gains = self.schedule.at(u_s);
 
         let sp_in = SurgePitchInput {
@@ -651,20 +653,10 @@ impl Autopilot {
             q_d_dot: st.pitch_ref.accel,
             w_d: w_per_sin * sinf(st.pitch_ref.angle),
             w_d_dot: w_per_sin * cosf(st.pitch_ref.angle) * st.pitch_ref.rate,
-            a1: SMatrix::<f32, 3, 3>::new(
-                a[(U, U)],
-                a[(U, W)],
-                a[(U, Q)],
-                a[(W, U)],
-                a[(W, W)],
-                a[(W, Q)],
-                a[(Q, U)],
-                a[(Q, W)],
-                a[(Q, Q)],
-            ),
-            f1: SVector::<f32, 3>::new(f_nl[U], f_nl[W], f_nl[Q]),
-            b1_thrust: SVector::<f32, 3>::new(b[(U, 0)], b[(W, 0)], b[(Q, 0)]),
-            b_u_thrust: b[(U, 0)],
+            a1,
+            f1,
+            b1_thrust: b1.column(0).into_owned(),
+            b_u_thrust: b1.m11,
         };
         let sp = surge_pitch::step(&gains, t.k_sigma_pitch, &st.surge, &sp_in);
         let psi_d_dot = st.yaw_ref.rate;
@@ -677,8 +669,8 @@ impl Autopilot {
             psi_d_dot,
             r_d: cos_t * psi_d_dot,
             r_d_dot: cos_t * st.yaw_ref.accel - sinf(theta) * q * psi_d_dot,
-            a2: SMatrix::<f32, 2, 2>::new(a[(V, V)], a[(V, R)], a[(R, V)], a[(R, R)]),
-            f2: SVector::<f32, 2>::new(f_nl[V], f_nl[R]),
+            a2,
+            f2,
         };
         let yw = yaw::step(&gains, t.k_sigma_yaw, &yaw_in);
 

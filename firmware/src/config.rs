@@ -24,8 +24,9 @@ pub struct AutopilotConfig {
     /// Operating envelope: maximum |pitch|, rad; default 1.2 (69 deg).
     pub max_pitch_rad: f32,
     /// Below this surge speed the fins have too little authority for attitude control:
-    /// rudders neutral, references follow the measured attitude; m/s, default 0.5 (the fins
-    /// give 6 % of their 4-kn force there).
+    /// rudders neutral, references follow the measured attitude; m/s, default 0.3 (the fins
+    /// give 2 % of their 4-kn force there; engaging at 0.5 m/s cost 2 s of cross-track
+    /// convergence in the case study).
     pub min_authority_speed_mps: f32,
     /// Thrust weight of the eq. (33) pseudo-inverse in [0, 1]; default 0 (pitch surface on the
     /// dive rudder only), 1 = paper.
@@ -42,7 +43,8 @@ pub struct AutopilotConfig {
     pub yaw_rate_max_radps: f32,
     /// Acceleration limit of the angle references, rad/s^2; default 0.05.
     pub angle_accel_max_radps2: f32,
-    /// Acceleration limit of the speed reference, m/s^2; default 0.1.
+    /// Acceleration limit of the speed reference, m/s^2; default 0.14 (full thrust, 177 N,
+    /// accelerates the 1217 kg surge mass at 0.145 m/s^2 from rest).
     pub speed_accel_max_mps2: f32,
 }
 
@@ -70,10 +72,10 @@ impl Default for AutopilotConfig {
 /// Default tuning for the HUGIN-1000 approximation (see README, "Tuning").
 pub const DEFAULT_TUNING: ControllerTuning = ControllerTuning {
     surge_pitch_poles: [-0.3, -0.35, -0.6, -0.7],
-    yaw_poles: [-0.6, -0.7],
+    yaw_poles: [-0.4, -0.6],
     k_sigma_pitch: 0.5,
-    k_sigma_yaw: 0.5,
-    reference_bandwidth_radps: 0.4,
+    k_sigma_yaw: 0.3,
+    reference_bandwidth_radps: 0.3,
     speed_bandwidth_radps: 0.5,
     pitch_reference_limit_rad: 0.7,
     integral_los_gain: 0.0,

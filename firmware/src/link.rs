@@ -31,7 +31,11 @@ pub struct FirmwareLink {
 impl FirmwareLink {
     /// Wraps an autopilot.
     pub fn new(autopilot: Autopilot) -> Self {
-        Self { autopilot, decoder: VehicleDecoder::new(), tx: [0; MAX_HOST_BOUND_FRAME] }
+        Self {
+            autopilot,
+            decoder: VehicleDecoder::new(),
+            tx: [0; MAX_HOST_BOUND_FRAME],
+        }
     }
 
     /// Receiver counters (frames accepted and dropped by cause).
@@ -62,7 +66,11 @@ impl FirmwareLink {
 
     /// Board-time watchdog (see [`Autopilot::board_tick`]); sends the failsafe command when it
     /// fires. Returns true if it fired.
-    pub fn tick<W: Write>(&mut self, now_ms: u32, out: &mut W) -> Result<bool, LinkError<W::Error>> {
+    pub fn tick<W: Write>(
+        &mut self,
+        now_ms: u32,
+        out: &mut W,
+    ) -> Result<bool, LinkError<W::Error>> {
         match self.autopilot.board_tick(now_ms) {
             Some(cmd) => {
                 self.send(&HostBound::Actuator(cmd), out)?;
@@ -73,7 +81,11 @@ impl FirmwareLink {
     }
 
     /// Frames and writes one message.
-    pub fn send<W: Write>(&mut self, msg: &HostBound, out: &mut W) -> Result<(), LinkError<W::Error>> {
+    pub fn send<W: Write>(
+        &mut self,
+        msg: &HostBound,
+        out: &mut W,
+    ) -> Result<(), LinkError<W::Error>> {
         let frame = encode_host_bound(msg, &mut self.tx).map_err(LinkError::Encode)?;
         out.write_all(frame).map_err(LinkError::Write)
     }

@@ -87,7 +87,11 @@ pub struct InProcessLink {
 impl InProcessLink {
     /// Wraps a firmware link.
     pub fn new(firmware: FirmwareLink) -> Self {
-        Self { firmware, to_vehicle: BytePipe::default(), to_host: BytePipe::default() }
+        Self {
+            firmware,
+            to_vehicle: BytePipe::default(),
+            to_host: BytePipe::default(),
+        }
     }
 
     /// The firmware (for tests that inspect it).
@@ -104,7 +108,9 @@ impl InProcessLink {
             }
             // Writing into a BytePipe cannot fail; encode errors are a sizing bug that the
             // protocol tests rule out, and they only drop that reply.
-            let _ = self.firmware.on_bytes(chunk.get(..n).unwrap_or(&[]), &mut self.to_host);
+            let _ = self
+                .firmware
+                .on_bytes(chunk.get(..n).unwrap_or(&[]), &mut self.to_host);
         }
     }
 }

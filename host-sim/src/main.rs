@@ -8,7 +8,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(version, about = "HUGIN 6-DOF simulator that flies the autopilot firmware in lock-step")]
+#[command(
+    version,
+    about = "HUGIN 6-DOF simulator that flies the autopilot firmware in lock-step"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -31,7 +34,11 @@ enum Cmd {
 
 fn main() -> Result<()> {
     match Cli::parse().cmd {
-        Cmd::Run { scenario, out, capture } => {
+        Cmd::Run {
+            scenario,
+            out,
+            capture,
+        } => {
             let s = match scenario {
                 Some(p) => Scenario::load(&p)?,
                 None => Scenario::case_study()?,
@@ -42,14 +49,20 @@ fn main() -> Result<()> {
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
             bar.set_message(s.name.clone());
-            let opts = RunOptions { capture, ..RunOptions::default() };
+            let opts = RunOptions {
+                capture,
+                ..RunOptions::default()
+            };
             let started = std::time::Instant::now();
             let outp = run_in_process(&s, &opts, &mut |f| bar.set_position((f * 1000.0) as u64))?;
             bar.finish();
             let wall = started.elapsed().as_secs_f64();
             println!("{}", print_table(&outp.summary));
             let sim = outp.samples.last().map_or(0.0, |x| x.t_s);
-            println!("simulated {sim:.1} s in {wall:.3} s wall ({:.0}x real time)", sim / wall.max(1e-9));
+            println!(
+                "simulated {sim:.1} s in {wall:.3} s wall ({:.0}x real time)",
+                sim / wall.max(1e-9)
+            );
             std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
             let files = write_all(&out, &outp.samples, &outp.summary, &outp.waypoints_ned_m)?;
             if let Some(c) = outp.capture {

@@ -47,7 +47,10 @@ pub struct RunOptions {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        Self { capture: false, timeout: Duration::from_secs(2) }
+        Self {
+            capture: false,
+            timeout: Duration::from_secs(2),
+        }
     }
 }
 
@@ -62,14 +65,21 @@ pub fn vehicles(s: &Scenario) -> Result<(VehicleParams, VehicleParams)> {
 /// The firmware as it would boot on a board, with the scenario's nominal vehicle.
 pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
     let (nominal, _) = vehicles(s)?;
-    let cfg = AutopilotConfig { loop_period_s: s.period_s() as f32, ..AutopilotConfig::default() };
+    let cfg = AutopilotConfig {
+        loop_period_s: s.period_s() as f32,
+        ..AutopilotConfig::default()
+    };
     let ap = Autopilot::new(nominal, cfg, DEFAULT_TUNING)
         .map_err(|e| anyhow::anyhow!("firmware rejected the vehicle or default tuning: {e:?}"))?;
     Ok(InProcessLink::new(FirmwareLink::new(ap)))
 }
 
 /// Runs a scenario against the firmware in this process.
-pub fn run_in_process(s: &Scenario, opts: &RunOptions, progress: &mut dyn FnMut(f64)) -> Result<RunOutput> {
+pub fn run_in_process(
+    s: &Scenario,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunOutput> {
     run(s, in_process_link(s)?, opts, progress)
 }
 
@@ -91,7 +101,14 @@ pub fn run<L: Link>(
             i.attitude_rad[1],
             i.attitude_rad[2],
         ],
-        [i.velocity_body_mps[0], i.velocity_body_mps[1], i.velocity_body_mps[2], 0.0, 0.0, 0.0],
+        [
+            i.velocity_body_mps[0],
+            i.velocity_body_mps[1],
+            i.velocity_body_mps[2],
+            0.0,
+            0.0,
+            0.0,
+        ],
     );
     let mut plant = Plant::new(&truth, s.plant_form, &s.integrator, &s.current, initial)?;
     let mut sensors = SensorModel::new(&s.sensors)?;
@@ -100,20 +117,32 @@ pub fn run<L: Link>(
     // Handshake and uploads: each must be acked before the run starts.
     let hb = session.heartbeat(protocol::HEARTBEAT)?;
     if !protocol::schema_compatible(&hb) {
-        bail!("vehicle schema {hb:?} differs from the host's {:?}", protocol::HEARTBEAT);
+        bail!(
+            "vehicle schema {hb:?} differs from the host's {:?}",
+            protocol::HEARTBEAT
+        );
     }
     let tuning = s.tuning.unwrap_or(DEFAULT_TUNING);
     session.require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))?;
     session.require(|seq| VehicleBound::Mission(s.mission_upload(seq)))?;
-    session.command(Command::Arm)?.map_err(|r| anyhow::anyhow!("arm refused: {r:?}"))?;
-    session.command(Command::Start)?.map_err(|r| anyhow::anyhow!("start refused: {r:?}"))?;
+    session
+        .command(Command::Arm)?
+        .map_err(|r| anyhow::anyhow!("arm refused: {r:?}"))?;
+    session
+        .command(Command::Start)?
+        .map_err(|r| anyhow::anyhow!("start refused: {r:?}"))?;
 
     let dt = s.period_s();
     let steps = (s.duration_s / dt).round() as u64;
     let mut speed_steps = s.speed_profile.clone();
     speed_steps.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     let mut next_speed = 0usize;
-    let waypoints: Vec<[f64; 3]> = s.mission.waypoints.iter().map(|w| w.position_ned_m).collect();
+    let waypoints: Vec<[f64; 3]> = s
+        .mission
+        .waypoints
+        .iter()
+        .map(|w| w.position_ned_m)
+        .collect();
     let legs: Vec<Option<LegFrame>> = waypoints
         .windows(2)
         .map(|p| LegFrame::new(p[0].map(|x| x as f32), p[1].map(|x| x as f32)))

@@ -152,30 +152,48 @@ impl Scenario {
     /// Loads and checks a scenario file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ScenarioError::Io { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Self::parse(&text, path, base)
     }
 
     /// The shipped case study.
     pub fn case_study() -> Result<Self, ScenarioError> {
-        Self::parse(CASE_STUDY_TOML, Path::new("hugin-case-study.toml"), scenarios_dir())
+        Self::parse(
+            CASE_STUDY_TOML,
+            Path::new("hugin-case-study.toml"),
+            scenarios_dir(),
+        )
     }
 
     /// Parses scenario text; `path` names it in errors, `base_dir` resolves relative paths.
     pub fn parse(text: &str, path: &Path, base_dir: PathBuf) -> Result<Self, ScenarioError> {
-        let mut s: Scenario = toml::from_str(text)
-            .map_err(|source| ScenarioError::Parse { path: path.to_path_buf(), source })?;
+        let mut s: Scenario = toml::from_str(text).map_err(|source| ScenarioError::Parse {
+            path: path.to_path_buf(),
+            source,
+        })?;
         s.base_dir = base_dir;
         let range = |field, value: f64, ok: bool, why| {
             if ok && value.is_finite() {
                 Ok(())
             } else {
-                Err(ScenarioError::Range { path: path.to_path_buf(), field, value, why })
+                Err(ScenarioError::Range {
+                    path: path.to_path_buf(),
+                    field,
+                    value,
+                    why,
+                })
             }
         };
-        range("duration_s", s.duration_s, s.duration_s > 0.0 && s.duration_s <= 1e6, "(0, 1e6]")?;
+        range(
+            "duration_s",
+            s.duration_s,
+            s.duration_s > 0.0 && s.duration_s <= 1e6,
+            "(0, 1e6]",
+        )?;
         range(
             "control_rate_hz",
             s.control_rate_hz,
@@ -207,7 +225,10 @@ impl Scenario {
         let mut waypoints = heapless::Vec::new();
         for w in self.mission.waypoints.iter().take(protocol::MAX_WAYPOINTS) {
             let p = w.position_ned_m.map(|x| x as f32);
-            let _ = waypoints.push(protocol::Waypoint { position_ned_m: p, speed_mps: w.speed_mps as f32 });
+            let _ = waypoints.push(protocol::Waypoint {
+                position_ned_m: p,
+                speed_mps: w.speed_mps as f32,
+            });
         }
         protocol::MissionUpload {
             seq,
@@ -220,7 +241,11 @@ impl Scenario {
 
     /// The speed steps as (t, u_d) pairs for the summary, starting with the first leg speed.
     pub fn speed_steps(&self) -> Vec<(f64, f64)> {
-        let mut v: Vec<(f64, f64)> = self.speed_profile.iter().map(|s| (s.t_s, s.speed_mps)).collect();
+        let mut v: Vec<(f64, f64)> = self
+            .speed_profile
+            .iter()
+            .map(|s| (s.t_s, s.speed_mps))
+            .collect();
         if v.first().is_none_or(|s| s.0 > 0.0) {
             if let Some(w) = self.mission.waypoints.get(1) {
                 v.insert(0, (0.0, w.speed_mps));

@@ -139,7 +139,11 @@ impl<L: Link> Session<L> {
             }
             let now = Instant::now();
             if now >= deadline {
-                return Err(SessionError::Timeout { what, seq, timeout: self.timeout });
+                return Err(SessionError::Timeout {
+                    what,
+                    seq,
+                    timeout: self.timeout,
+                });
             }
             self.pump(deadline - now)?;
         }
@@ -163,7 +167,8 @@ impl<L: Link> Session<L> {
     /// A request that must be acked.
     pub fn require(&mut self, build: impl FnOnce(u32) -> VehicleBound) -> Result<(), SessionError> {
         let seq = self.next_request;
-        self.request(build)?.map_err(|reason| SessionError::Nack { seq, reason })
+        self.request(build)?
+            .map_err(|reason| SessionError::Nack { seq, reason })
     }
 
     /// Sends an operator command and waits for the answer.
@@ -175,7 +180,10 @@ impl<L: Link> Session<L> {
     }
 
     /// Exchanges heartbeats; returns the vehicle's.
-    pub fn heartbeat(&mut self, hb: protocol::Heartbeat) -> Result<protocol::Heartbeat, SessionError> {
+    pub fn heartbeat(
+        &mut self,
+        hb: protocol::Heartbeat,
+    ) -> Result<protocol::Heartbeat, SessionError> {
         self.send(&VehicleBound::Heartbeat(hb))?;
         self.wait_for("heartbeat", 0, |m| match m {
             HostBound::Heartbeat(h) => Some(*h),
@@ -196,7 +204,11 @@ impl<L: Link> Session<L> {
             _ => None,
         })?;
         // Telemetry follows the command in the same reply; take it if it is already here.
-        if !self.inbox.iter().any(|m| matches!(m, HostBound::Telemetry(t) if t.seq == seq)) {
+        if !self
+            .inbox
+            .iter()
+            .any(|m| matches!(m, HostBound::Telemetry(t) if t.seq == seq))
+        {
             self.pump(Duration::ZERO)?;
         }
         let tel = self
@@ -209,7 +221,8 @@ impl<L: Link> Session<L> {
                 _ => None,
             });
         // Stale messages of older steps are of no further use.
-        self.inbox.retain(|m| !matches!(m, HostBound::Actuator(_) | HostBound::Telemetry(_)));
+        self.inbox
+            .retain(|m| !matches!(m, HostBound::Actuator(_) | HostBound::Telemetry(_)));
         Ok((cmd, tel))
     }
 }

@@ -5,7 +5,9 @@
 
 use host_sim::actuators::ActuatorPosition;
 use host_sim::environment::CurrentSample;
-use host_sim::plant::dynamics::{coriolis_force, coriolis_matrix, derivative, Model};
+use host_sim::plant::dynamics::{
+    coriolis_force, coriolis_matrix, damping_force, derivative, Model,
+};
 use host_sim::plant::{rk4_step, PlantForm, State};
 use host_sim::vehicle::hugin_1000;
 use nalgebra::{Matrix6, Vector6};
@@ -161,6 +163,33 @@ fn total_energy_is_conserved_with_restoring_forces() {
         d1 / d2 > 10.0,
         "drift does not shrink like an integration error: {d1:e} -> {d2:e}"
     );
+}
+
+#[test]
+fn damping_is_dissipative_in_every_block_forward_and_reverse() {
+    // D(nu_r) couples surge, roll, sway-yaw and heave-pitch only within each block, so each
+    // block's power nu_r^T D(nu_r) nu_r must be >= 0 on its own, for any relative velocity,
+    // including astern (u_r < 0: lift and fin damping use |u_r|).
+    for form in [PlantForm::Realistic, PlantForm::PaperForm] {
+        let m = model(form);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..100_000 {
+            let nu = random_nu(&mut rng, 3.0, 0.5);
+            let d = damping_force(&m, &nu);
+            let blocks = [
+                nu[0] * d[0],
+                nu[3] * d[3],
+                nu[1] * d[1] + nu[5] * d[5],
+                nu[2] * d[2] + nu[4] * d[4],
+            ];
+            for (b, power) in ["surge", "roll", "sway-yaw", "heave-pitch"]
+                .iter()
+                .zip(blocks)
+            {
+                assert!(power >= -1e-12, "{form:?} {b}: power {power} at {nu:?}");
+            }
+        }
+    }
 }
 
 #[test]

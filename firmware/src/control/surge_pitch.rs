@@ -89,15 +89,25 @@ pub fn step(
     let sigma = gains.h1.dot(&xbar);
     // A1bar x1d: the first and last columns of A1bar are zero, so int u_d and theta_d drop.
     let a_mid = i.a1 * SVector::<f32, 3>::new(i.u_d, i.w_d, i.q_d);
-    let a1bar_x1d = SVector::<f32, 5>::new(i.u_d, a_mid[0], a_mid[1], a_mid[2], i.q_d);
-    let f1bar = SVector::<f32, 5>::new(0.0, i.f1[0], i.f1[1], i.f1[2], 0.0);
+    let a1bar_x1d = SVector::<f32, 5>::new(i.u_d, a_mid.x, a_mid.y, a_mid.z, i.q_d);
+    let f1bar = SVector::<f32, 5>::new(0.0, i.f1.x, i.f1.y, i.f1.z, 0.0);
     let x1d_dot = SVector::<f32, 5>::new(i.u_d, i.u_d_dot, i.w_d_dot, i.q_d_dot, i.q_d);
-    let bracket =
-        -gains.h1.dot(&a1bar_x1d) - gains.h1.dot(&f1bar) + gains.h1.dot(&x1d_dot) - k_sigma * sigma;
+    // Surge feed-forward (deviation, module doc): the thrust that makes the model's surge row
+    // follow u_d, so the speed integral only has to absorb model error.
+    let t_ff = if i.b_u_thrust > 0.0 {
+        (i.u_d_dot - a_mid.x - i.f1.x) / i.b_u_thrust
+    } else {
+        0.0
+    };
+    let b_ff = SVector::<f32, 5>::new(0.0, i.b1_thrust.x, i.b1_thrust.y, i.b1_thrust.z, 0.0);
+    let bracket = -gains.h1.dot(&a1bar_x1d) - gains.h1.dot(&f1bar) + gains.h1.dot(&x1d_dot)
+        - gains.h1_a1c.dot(&xbar)
+        - gains.h1.dot(&b_ff) * t_ff
+        - k_sigma * sigma;
     let u10 = gains.g1 * bracket;
     let fb = gains.k1 * xbar.fixed_rows::<4>(0);
     SurgePitchOutput {
-        tau: [u10[0] - fb[0], u10[1] - fb[1]],
+        tau: [t_ff + u10.x - fb.x, u10.y - fb.y],
         sigma,
     }
 }

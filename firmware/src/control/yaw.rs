@@ -48,13 +48,13 @@ pub fn step(gains: &ScheduledGains, k_sigma: f32, i: &YawInput) -> YawOutput {
     let xbar = SVector::<f32, 3>::new(i.v, i.r - i.r_d, wrap_pi(i.psi - i.psi_d));
     let sigma = gains.h2.dot(&xbar);
     let a_mid = i.a2 * SVector::<f32, 2>::new(0.0, i.r_d);
-    let a2bar_x2d = SVector::<f32, 3>::new(a_mid[0], a_mid[1], i.r_d);
+    let a2bar_x2d = SVector::<f32, 3>::new(a_mid.x, a_mid.y, i.r_d);
     let cos_t = libm::cosf(i.theta).max(0.1);
-    let f2bar = SVector::<f32, 3>::new(i.f2[0], i.f2[1], (1.0 - cos_t) / cos_t * i.r);
+    let f2bar = SVector::<f32, 3>::new(i.f2.x, i.f2.y, (1.0 - cos_t) / cos_t * i.r);
     let x2d_dot = SVector::<f32, 3>::new(0.0, i.r_d_dot, i.psi_d_dot);
     let bracket =
         -gains.h2.dot(&a2bar_x2d) - gains.h2.dot(&f2bar) + gains.h2.dot(&x2d_dot) - k_sigma * sigma;
-    let fb = gains.k2.dot(&SVector::<f32, 2>::new(xbar[0], xbar[1]));
+    let fb = gains.k2.dot(&SVector::<f32, 2>::new(xbar.x, xbar.y));
     YawOutput {
         tau: gains.g2 * bracket - fb,
         sigma,

@@ -29,22 +29,17 @@ pub fn poly_from_roots<T: RealField + Copy, const N: usize>(roots: &[T; N]) -> [
     if let Some(first) = p.first_mut() {
         *first = T::one();
     }
-    let mut deg = 0usize;
-    for &r in roots.iter() {
-        // multiply by (s - r): new[i] = old[i-1] - r old[i]
-        let mut i = deg + 1;
-        while i > 0 {
+    for (deg, &r) in roots.iter().enumerate() {
+        // multiply by (s - r): new[i] = old[i-1] - r old[i], from the top down
+        for i in (1..=deg + 1).rev() {
             let prev = p.get(i - 1).copied().unwrap_or_else(T::zero);
-            let cur = p.get(i).copied().unwrap_or_else(T::zero);
             if let Some(slot) = p.get_mut(i) {
-                *slot = prev - r * cur;
+                *slot = prev - r * *slot;
             }
-            i -= 1;
         }
         if let Some(slot) = p.get_mut(0) {
             *slot = -r * *slot;
         }
-        deg += 1;
     }
     let mut c = [T::zero(); N];
     for (slot, v) in c.iter_mut().zip(p.iter()) {

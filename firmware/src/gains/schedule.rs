@@ -14,6 +14,10 @@ use nalgebra::{SMatrix, SVector};
 
 /// Scheduling speeds (m/s) at which gains are synthesised.
 pub const SCHEDULE_SPEEDS_MPS: [f32; 6] = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0];
+/// Lowest scheduling speed, m/s.
+pub const SCHEDULE_MIN_MPS: f32 = SCHEDULE_SPEEDS_MPS[0];
+/// Highest scheduling speed, m/s.
+pub const SCHEDULE_MAX_MPS: f32 = SCHEDULE_SPEEDS_MPS[5];
 
 /// f32 gains at one speed, as the loop uses them.
 pub type ScheduledGains = SubsystemGains<f32>;
@@ -24,15 +28,17 @@ pub struct GainSchedule {
     nodes: [ScheduledGains; SCHEDULE_SPEEDS_MPS.len()],
 }
 
+/// Rounds f64 synthesis results to the loop's f32 (nearest; finiteness was checked).
 fn to_f32(g: &SubsystemGains<f64>) -> ScheduledGains {
+    let c = |x: f64| -> f32 { nalgebra::convert(x) };
     SubsystemGains {
-        k1: g.k1.map(|x| x as f32),
-        h1: g.h1.map(|x| x as f32),
-        h1_a1c: g.h1_a1c.map(|x| x as f32),
-        g1: g.g1.map(|x| x as f32),
-        k2: g.k2.map(|x| x as f32),
-        h2: g.h2.map(|x| x as f32),
-        g2: g.g2 as f32,
+        k1: g.k1.map(c),
+        h1: g.h1.map(c),
+        h1_a1c: g.h1_a1c.map(c),
+        g1: g.g1.map(c),
+        k2: g.k2.map(c),
+        h2: g.h2.map(c),
+        g2: c(g.g2),
     }
 }
 
@@ -84,7 +90,7 @@ impl GainSchedule {
     /// Gains at scheduling speed `u_mps` (clamped to the table; NaN gives the lowest node).
     pub fn at(&self, u_mps: f32) -> ScheduledGains {
         let speeds = &SCHEDULE_SPEEDS_MPS;
-        let (first, last) = (speeds[0], speeds[speeds.len() - 1]);
+        let (first, last) = (SCHEDULE_MIN_MPS, SCHEDULE_MAX_MPS);
         let u = if u_mps.is_nan() {
             first
         } else {

@@ -31,7 +31,7 @@
 //!   (Faddeev-LeVerrier) must match the requested poles.
 
 use super::linalg::{char_poly, poly_from_roots};
-use crate::model::control_model::{ControlModel, Q, R, U, V, W};
+use crate::model::control_model::ControlModel;
 use nalgebra::{convert, RealField, SMatrix, SVector};
 
 /// Human-level synthesis settings.
@@ -109,20 +109,13 @@ pub fn surge_pitch_system<T: RealField + Copy>(
     model: &ControlModel<T>,
     u_s: T,
 ) -> (SMatrix<T, 5, 5>, SMatrix<T, 5, 2>) {
-    let a = model.a_matrix(u_s);
-    let b = model.b_matrix(u_s);
-    let idx = [U, W, Q];
+    let (a, b) = model.surge_pitch_block(u_s);
     let mut a1 = SMatrix::<T, 5, 5>::zeros();
     let mut b1 = SMatrix::<T, 5, 2>::zeros();
-    a1[(0, 1)] = T::one(); // d/dt int u = u
-    for (i, &ri) in idx.iter().enumerate() {
-        for (j, &cj) in idx.iter().enumerate() {
-            a1[(i + 1, j + 1)] = a[(ri, cj)];
-        }
-        b1[(i + 1, 0)] = b[(ri, 0)];
-        b1[(i + 1, 1)] = b[(ri, 1)];
-    }
-    a1[(4, 3)] = T::one(); // theta_dot = q, eq. (5)
+    a1.fixed_view_mut::<3, 3>(1, 1).copy_from(&a);
+    b1.fixed_view_mut::<3, 2>(1, 0).copy_from(&b);
+    a1.m12 = T::one(); // d/dt int u = u
+    a1.m54 = T::one(); // theta_dot = q, eq. (5)
     (a1, b1)
 }
 
@@ -131,18 +124,11 @@ pub fn yaw_system<T: RealField + Copy>(
     model: &ControlModel<T>,
     u_s: T,
 ) -> (SMatrix<T, 3, 3>, SVector<T, 3>) {
-    let a = model.a_matrix(u_s);
-    let b = model.b_matrix(u_s);
+    let (a, b) = model.yaw_block(u_s);
     let mut a2 = SMatrix::<T, 3, 3>::zeros();
-    let mut b2 = SVector::<T, 3>::zeros();
-    a2[(0, 0)] = a[(V, V)];
-    a2[(0, 1)] = a[(V, R)];
-    a2[(1, 0)] = a[(R, V)];
-    a2[(1, 1)] = a[(R, R)];
-    a2[(2, 1)] = T::one(); // psi_dot = r (+ the cos(theta) term in f2bar)
-    b2[0] = b[(V, 2)];
-    b2[1] = b[(R, 2)];
-    (a2, b2)
+    a2.fixed_view_mut::<2, 2>(0, 0).copy_from(&a);
+    a2.m32 = T::one(); // psi_dot = r (+ the cos(theta) term in f2bar)
+    (a2, SVector::<T, 3>::new(b.x, b.y, T::zero()))
 }
 
 fn check_poles<T: RealField + Copy, const N: usize>(
@@ -222,9 +208,10 @@ pub fn place_yaw<T: RealField + Copy>(
         .try_inverse()
         .ok_or(SynthesisError::Uncontrollable("yaw"))?;
     let c = poly_from_roots(poles);
-    let p_a = a * a + a * c[1] + SMatrix::<T, 2, 2>::identity() * c[0];
+    let [c0, c1] = c;
+    let p_a = a * a + a * c1 + SMatrix::<T, 2, 2>::identity() * c0;
     let row = SMatrix::<T, 1, 2>::new(T::zero(), T::one()) * ctrb_inv * p_a;
-    let k = SVector::<T, 2>::new(row[(0, 0)], row[(0, 1)]);
+    let k = row.transpose();
     if !k.iter().all(|x| x.is_finite()) {
         return Err(SynthesisError::NonFinite("yaw"));
     }
@@ -256,7 +243,7 @@ pub fn synthesize<T: RealField + Copy>(
         .lu()
         .solve(&rhs)
         .ok_or(SynthesisError::Uncontrollable("surge_pitch"))?;
-    let h1_raw = SVector::<T, 5>::new(T::zero(), h_a[1], h_a[2], h_a[3], T::one());
+    let h1_raw = SVector::<T, 5>::new(T::zero(), h_a.y, h_a.z, h_a.w, T::one());
     let h1 = h1_raw / h1_raw.norm();
     let mut k1bar = SMatrix::<T, 2, 5>::zeros();
     k1bar.fixed_view_mut::<2, 4>(0, 0).copy_from(&k1);
@@ -264,9 +251,9 @@ pub fn synthesize<T: RealField + Copy>(
     let h1_a1c = a1c.transpose() * h1;
     let hb = b1.transpose() * h1; // (h1^T B1bar)^T
     let w = SMatrix::<T, 2, 2>::new(wt, T::zero(), T::zero(), T::one());
-    let denom = (hb.transpose() * w * hb)[(0, 0)];
+    let denom = hb.dot(&(w * hb));
     let scale = hb.norm() * hb.norm();
-    if !(denom.abs() > scale * convert(1e-9)) || scale <= T::zero() {
+    if denom.abs() <= scale * convert(1e-9) || scale <= T::zero() || !denom.is_finite() {
         return Err(SynthesisError::SurfaceUnreachable("surge_pitch"));
     }
     let g1 = (w * hb) / denom;
@@ -283,7 +270,7 @@ pub fn synthesize<T: RealField + Copy>(
     // Yaw.
     let (a2, b2) = yaw_system(model, u_s);
     let a22 = a2.fixed_view::<2, 2>(0, 0).into_owned();
-    let b22 = SVector::<T, 2>::new(b2[0], b2[1]);
+    let b22 = SVector::<T, 2>::new(b2.x, b2.y);
     let k2 = place_yaw(&a22, &b22, &tuning.yaw_poles)?;
     let a22c = a22 - b22 * k2.transpose();
     let h_b = a22c
@@ -291,10 +278,10 @@ pub fn synthesize<T: RealField + Copy>(
         .lu()
         .solve(&SVector::<T, 2>::new(T::zero(), -T::one()))
         .ok_or(SynthesisError::Uncontrollable("yaw"))?;
-    let h2_raw = SVector::<T, 3>::new(h_b[0], h_b[1], T::one());
+    let h2_raw = SVector::<T, 3>::new(h_b.x, h_b.y, T::one());
     let h2 = h2_raw / h2_raw.norm();
     let h2b = h2.dot(&b2);
-    if !(h2b.abs() > b2.norm() * convert(1e-9)) {
+    if h2b.abs() <= b2.norm() * convert(1e-9) || !h2b.is_finite() {
         return Err(SynthesisError::SurfaceUnreachable("yaw"));
     }
     let g2 = T::one() / h2b;
@@ -324,34 +311,42 @@ pub fn synthesize<T: RealField + Copy>(
 /// Routh-Hurwitz test of the monic polynomial `s^n + c[n-1] s^(n-1) + ... + c[0]` (n <= 8):
 /// true if every root has a negative real part.
 pub fn hurwitz<T: RealField + Copy, const N: usize>(c: &[T; N]) -> bool {
-    // Coefficients highest power first: a[0] = 1, a[k] = c[N-k].
-    let mut a = [T::zero(); 9];
-    for (k, slot) in a.iter_mut().enumerate().take(N + 1) {
-        *slot = if k == 0 { T::one() } else { c.get(N - k).copied().unwrap_or_else(T::zero) };
-    }
-    // Routh array rows, built two at a time.
+    // Routh array rows, highest power first: row 0 = (1, c[N-2], c[N-4], ...),
+    // row 1 = (c[N-1], c[N-3], ...).
+    let coef = |k: usize| -> T {
+        // coefficient of s^(N-k)
+        if k == 0 {
+            T::one()
+        } else {
+            N.checked_sub(k)
+                .and_then(|i| c.get(i))
+                .copied()
+                .unwrap_or_else(T::zero)
+        }
+    };
     let mut r0 = [T::zero(); 5];
     let mut r1 = [T::zero(); 5];
-    for (i, v) in a.iter().enumerate().take(N + 1) {
-        let row = if i % 2 == 0 { &mut r0 } else { &mut r1 };
-        if let Some(slot) = row.get_mut(i / 2) {
-            *slot = *v;
-        }
+    for (j, (a, b)) in r0.iter_mut().zip(r1.iter_mut()).enumerate() {
+        *a = coef(2 * j);
+        *b = coef(2 * j + 1);
     }
     // r1 holds row `idx` of the Routh array; the array has rows 0..=N.
     for idx in 1..=N {
-        if !(r0[0] > T::zero() && r1[0] > T::zero()) {
+        let (lead0, lead1) = (r0.first().copied(), r1.first().copied());
+        let (Some(lead0), Some(lead1)) = (lead0, lead1) else {
+            return false;
+        };
+        if lead0 <= T::zero() || lead1 <= T::zero() || !lead0.is_finite() || !lead1.is_finite() {
             return false;
         }
         if idx == N {
             return true;
         }
-        let lead = r1[0];
         let mut next = [T::zero(); 5];
-        for (j, slot) in next.iter_mut().enumerate().take(4) {
+        for (j, slot) in next.iter_mut().enumerate() {
             let a0 = r0.get(j + 1).copied().unwrap_or_else(T::zero);
             let a1 = r1.get(j + 1).copied().unwrap_or_else(T::zero);
-            *slot = (lead * a0 - r0[0] * a1) / lead;
+            *slot = (lead1 * a0 - lead0 * a1) / lead1;
         }
         r0 = r1;
         r1 = next;

@@ -50,7 +50,7 @@ impl LegFrame {
         let d = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
         let horiz = sqrtf(d[0] * d[0] + d[1] * d[1]);
         let length = sqrtf(horiz * horiz + d[2] * d[2]);
-        if !(length > 1e-3) || !length.is_finite() {
+        if length.is_nan() || length <= 1e-3 || !length.is_finite() {
             return None;
         }
         let chi = if horiz > 1e-6 {

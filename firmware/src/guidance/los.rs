@@ -60,7 +60,7 @@ impl IntegralLos {
 
     /// Advances the integral by `dt_s` with gain `gain` and returns the effective error.
     pub fn update(&mut self, y_m: f32, lookahead_m: f32, gain: f32, dt_s: f32) -> f32 {
-        if !(gain > 0.0) || !y_m.is_finite() {
+        if gain.is_nan() || gain <= 0.0 || !y_m.is_finite() {
             self.state_m = 0.0;
             return y_m;
         }

@@ -116,16 +116,17 @@ impl<T: RealField + Copy> ControlModel<T> {
     pub fn damping_linear(&self, u_s: T) -> Mat5<T> {
         let p = &self.p;
         let au = u_s.abs();
-        let mut d = Mat5::<T>::zeros();
-        d[(U, U)] = p.d11;
-        d[(V, V)] = (p.body_lift + p.fin) * au;
-        d[(V, R)] = p.fin * p.x_fin * au;
-        d[(R, V)] = -p.body_moment * u_s + p.fin * p.x_fin * au;
-        d[(R, R)] = p.fin * p.x_fin * p.x_fin * au;
-        d[(W, W)] = (p.body_lift + p.fin) * au;
-        d[(W, Q)] = -p.fin * p.x_fin * au;
-        d[(Q, W)] = p.body_moment * u_s - p.fin * p.x_fin * au;
-        d[(Q, Q)] = p.fin * p.x_fin * p.x_fin * au;
+        let z = T::zero();
+        let (l, x) = (p.fin, p.x_fin);
+        // Rows/columns (u, v, w, q, r).
+        #[rustfmt::skip]
+        let d = Mat5::<T>::new(
+            p.d11, z, z, z, z,
+            z, (p.body_lift + l) * au, z, z, l * x * au,
+            z, z, (p.body_lift + l) * au, -l * x * au, z,
+            z, z, p.body_moment * u_s - l * x * au, l * x * x * au, z,
+            z, -p.body_moment * u_s + l * x * au, z, z, l * x * x * au,
+        );
         d
     }
 
@@ -134,12 +135,17 @@ impl<T: RealField + Copy> ControlModel<T> {
     pub fn actuation(&self, u_s: T) -> Mat5x3<T> {
         let p = &self.p;
         let uu = u_s * u_s.abs();
-        let mut b = Mat5x3::<T>::zeros();
-        b[(U, 0)] = T::one();
-        b[(W, 1)] = -p.fin * uu;
-        b[(Q, 1)] = p.fin * p.x_fin * uu;
-        b[(V, 2)] = p.fin * uu;
-        b[(R, 2)] = p.fin * p.x_fin * uu;
+        let z = T::zero();
+        let (l, x) = (p.fin, p.x_fin);
+        // Rows (u, v, w, q, r), columns (T, delta_D, delta_S).
+        #[rustfmt::skip]
+        let b = Mat5x3::<T>::new(
+            T::one(), z, z,
+            z, z, l * uu,
+            z, -l * uu, z,
+            z, l * x * uu, z,
+            z, z, l * x * uu,
+        );
         b
     }
 
@@ -153,12 +159,46 @@ impl<T: RealField + Copy> ControlModel<T> {
         self.m_inv * self.actuation(u_s)
     }
 
+    /// The surge/heave/pitch block of eq. (26): rows and columns `(u, w, q)` of `A(u_s)` and
+    /// rows `(u, w, q)`, columns `(T, delta_D)` of `B(u_s)`.
+    pub fn surge_pitch_block(&self, u_s: T) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
+        let a = self.a_matrix(u_s);
+        let b = self.b_matrix(u_s);
+        #[rustfmt::skip]
+        let a1 = SMatrix::<T, 3, 3>::new(
+            a.m11, a.m13, a.m14,
+            a.m31, a.m33, a.m34,
+            a.m41, a.m43, a.m44,
+        );
+        let b1 = SMatrix::<T, 3, 2>::new(b.m11, b.m12, b.m31, b.m32, b.m41, b.m42);
+        (a1, b1)
+    }
+
+    /// The sway/yaw block of eq. (27): rows and columns `(v, r)` of `A(u_s)` and rows `(v, r)`
+    /// of the `delta_S` column of `B(u_s)`.
+    pub fn yaw_block(&self, u_s: T) -> (SMatrix<T, 2, 2>, SVector<T, 2>) {
+        let a = self.a_matrix(u_s);
+        let b = self.b_matrix(u_s);
+        (
+            SMatrix::<T, 2, 2>::new(a.m22, a.m25, a.m52, a.m55),
+            SVector::<T, 2>::new(b.m23, b.m53),
+        )
+    }
+
+    /// Splits a 5-vector over `(u, v, w, q, r)` into its `(u, w, q)` and `(v, r)` parts.
+    pub fn split(x: &Vec5<T>) -> (SVector<T, 3>, SVector<T, 2>) {
+        (
+            SVector::<T, 3>::new(x.x, x.z, x.w),
+            SVector::<T, 2>::new(x.y, x.a),
+        )
+    }
+
     /// Coriolis-centripetal force `C(nu) nu` of the 6-DOF Fossen form built from M
     /// (rigid body + added mass, so the Munk moments are included), restricted to roll rate
     /// p = 0 and the five controlled rows.
     pub fn coriolis_force(&self, nu: &Vec5<T>) -> Vec5<T> {
         let p = &self.p;
-        let (u, v, w, q, r) = (nu[U], nu[V], nu[W], nu[Q], nu[R]);
+        let (u, v, w, q, r) = (nu.x, nu.y, nu.z, nu.w, nu.a);
         // 6-DOF M nu with p = 0: a1 = M11 nu1 + M12 nu2, a2 = M21 nu1 + M22 nu2.
         let a1 = [
             p.m11 * u + p.m15 * q,
@@ -198,7 +238,7 @@ impl<T: RealField + Copy> ControlModel<T> {
     /// damping.
     pub fn damping_nonlinear_force(&self, nu: &Vec5<T>, u_s: T) -> Vec5<T> {
         let p = &self.p;
-        let (u, v, w, q, r) = (nu[U], nu[V], nu[W], nu[Q], nu[R]);
+        let (u, v, w, q, r) = (nu.x, nu.y, nu.z, nu.w, nu.a);
         let quad = Vec5::<T>::new(
             p.d1u * u.abs() * u,
             -p.y_vv * v.abs() * v,
@@ -230,13 +270,14 @@ impl<T: RealField + Copy> ControlModel<T> {
         let p = &self.p;
         let d = self.damping_linear(u_s);
         let b = self.actuation(u_s);
-        let a11 = -d[(W, W)];
-        let a12 = b[(W, 1)];
-        let a21 = -d[(Q, W)] + (p.m33 - p.m11) * u_s;
-        let a22 = b[(Q, 1)];
+        // d.m33 = D(w, w), d.m43 = D(q, w); b.m32 = B(w, delta_D), b.m42 = B(q, delta_D).
+        let a11 = -d.m33;
+        let a12 = b.m32;
+        let a21 = -d.m43 + (p.m33 - p.m11) * u_s;
+        let a22 = b.m42;
         let det = a11 * a22 - a12 * a21;
         let scale = (a11.abs() + a21.abs()) * (a12.abs() + a22.abs());
-        if !(det.abs() > scale * nalgebra::convert::<f64, T>(1e-9)) || !det.is_finite() {
+        if det.abs() <= scale * nalgebra::convert::<f64, T>(1e-9) || !det.is_finite() {
             return (T::zero(), T::zero());
         }
         // [w; delta] = inv([[a11, a12], [a21, a22]]) [0; z_G W]
@@ -246,7 +287,7 @@ impl<T: RealField + Copy> ControlModel<T> {
 
     /// Full model acceleration `nu_dot` at the true speed (for tests and prediction).
     pub fn acceleration(&self, nu: &Vec5<T>, theta: T, tau: &SVector<T, 3>) -> Vec5<T> {
-        let u = nu[U];
+        let u = nu.x;
         self.a_matrix(u) * nu + self.b_matrix(u) * tau + self.nonlinear_term(nu, theta, u)
     }
 }
