@@ -3,9 +3,11 @@
 //! # Design
 //!
 //! The frame is built in one pass by stacking postcard flavors:
-//! `CrcModifier(Cobs(Slice(buf)))`. The CRC flavor digests every payload byte and appends the
+//! `CrcModifier(Cobs(TxSlice(buf)))`. The CRC flavor digests every payload byte and appends the
 //! CRC little-endian; the COBS flavor stuffs payload and CRC and appends the delimiter. No
 //! intermediate buffer is needed, so the vehicle encodes straight into its UART transmit buffer.
+//! `TxSlice` is postcard's `Slice` storage without its panicking index (see its docs), so
+//! encoding has no panic path (`cargo nopanic` proves it at link time).
 //!
 //! The CRC is CRC-32C (Castagnoli, `crc::CRC_32_ISCSI`: polynomial `0x1EDC6F41`, reflected,
 //! init and xor-out `0xFFFFFFFF`, check value `0xE3069283`). It is chosen over the Ethernet
@@ -13,8 +15,10 @@
 //! covers the largest 535-byte body, against HD 5 above 268 bits for the Ethernet polynomial;
 //! Koopman, "32-Bit Cyclic Redundancy Codes for Internet Applications", DSN 2002).
 
+use core::ops::{Index, IndexMut};
+
 use crc::{Crc, CRC_32_ISCSI};
-use postcard::ser_flavors::{crc::CrcModifier, Cobs, Slice};
+use postcard::ser_flavors::{crc::CrcModifier, Cobs, Flavor};
 use serde::Serialize;
 
 use crate::error::FrameError;
@@ -42,10 +46,73 @@ where
         postcard::Error::SerializeBufferFull => FrameError::EncodeBufferFull { buffer_len },
         _ => FrameError::EncodeSerialize,
     };
-    let cobs = Cobs::try_new(Slice::new(buf)).map_err(map)?;
+    let cobs = Cobs::try_new(TxSlice::new(buf)).map_err(map)?;
     let frame = postcard::serialize_with_flavor(msg, CrcModifier::new(cobs, CRC32C.digest()))
         .map_err(map)?;
     Ok(frame)
+}
+
+/// The storage under the COBS flavor: postcard's `Slice` flavor with a back-patch that cannot
+/// panic.
+///
+/// postcard's COBS flavor writes each run's code byte back through `IndexMut`. postcard's
+/// `Slice` asserts that index, and the optimiser cannot prove the assertion from the COBS
+/// encoder's state, so the panic path would survive into the vehicle's transmit path. The index
+/// is always below the write cursor; if it ever were not, the byte would go to a scratch cell
+/// (and the receiver would drop the frame on its CRC) instead of stopping the loop.
+struct TxSlice<'a> {
+    buf: &'a mut [u8],
+    len: usize,
+    scratch: u8,
+}
+
+impl<'a> TxSlice<'a> {
+    fn new(buf: &'a mut [u8]) -> Self {
+        Self {
+            buf,
+            len: 0,
+            scratch: 0,
+        }
+    }
+}
+
+impl<'a> Flavor for TxSlice<'a> {
+    type Output = &'a mut [u8];
+
+    #[inline(always)]
+    fn try_push(&mut self, byte: u8) -> postcard::Result<()> {
+        let slot = self
+            .buf
+            .get_mut(self.len)
+            .ok_or(postcard::Error::SerializeBufferFull)?;
+        *slot = byte;
+        // `len < buf.len()` here, so this cannot overflow.
+        self.len += 1;
+        Ok(())
+    }
+
+    fn finalize(self) -> postcard::Result<&'a mut [u8]> {
+        let Self { buf, len, .. } = self;
+        buf.get_mut(..len)
+            .ok_or(postcard::Error::SerializeBufferFull)
+    }
+}
+
+impl Index<usize> for TxSlice<'_> {
+    type Output = u8;
+
+    fn index(&self, idx: usize) -> &u8 {
+        self.buf.get(idx).unwrap_or(&self.scratch)
+    }
+}
+
+impl IndexMut<usize> for TxSlice<'_> {
+    fn index_mut(&mut self, idx: usize) -> &mut u8 {
+        match self.buf.get_mut(idx) {
+            Some(b) => b,
+            None => &mut self.scratch,
+        }
+    }
 }
 
 /// Encodes a host-to-vehicle message; a buffer of

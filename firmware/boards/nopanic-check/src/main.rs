@@ -1,0 +1,209 @@
+//! Link-time proof that the autopilot's loop and its wire path cannot panic.
+//!
+//! # Design
+//! The panic handler calls `autopilot_must_not_panic`, which is declared here and defined
+//! nowhere. After fat LTO at full optimisation the handler is linked in only if a panic path in
+//! the checked functions survived optimisation, and then the link fails with
+//! `undefined symbol: autopilot_must_not_panic`. A clean link is the proof.
+//!
+//! The checked functions are kept alive by passing their addresses through
+//! [`core::hint::black_box`] in `main`, so they are compiled for arbitrary arguments: nothing is
+//! constant-folded from a call site. No autopilot is constructed.
+//!
+//! Checked: [`Autopilot::step`], [`Autopilot::board_tick`], [`FirmwareLink::tick`], and every
+//! request except a parameter upload through the whole wire path: decoder, [`Autopilot::handle`],
+//! encoder, byte sink. A parameter upload runs gain synthesis, which is fallible start-up code
+//! and not the loop, and whose nalgebra LU solves keep panic paths (bounds assertions in
+//! `PermutationSequence::permute_rows`); the same holds for [`Autopilot::new`]. The feature
+//! `with-synthesis` adds them, `Autopilot::new` and [`FirmwareLink::on_bytes`]; that build is
+//! expected to fail until synthesis is panic-free.
+//!
+//! This binary is never run. Build it with `cargo nopanic` from the repository root. With
+//! `--features deliberate-panic` the link must fail, which shows that the check can fail; with
+//! `--features locate-panics` it links whatever panics, for `locate-panics.sh`.
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+use core::panic::PanicInfo;
+
+use cortex_m_rt::entry;
+use embedded_io::{ErrorKind, Write};
+use firmware::link::{FirmwareLink, LinkError};
+use firmware::Autopilot;
+use protocol::{
+    encode_host_bound, ActuatorCommand, SensorFrame, VehicleBound, VehicleDecoder,
+    MAX_HOST_BOUND_FRAME,
+};
+
+#[cfg(not(feature = "locate-panics"))]
+extern "C" {
+    /// Never defined: a reference to it that survives to the link is a reachable panic.
+    fn autopilot_must_not_panic() -> !;
+}
+
+#[cfg(not(feature = "locate-panics"))]
+#[panic_handler]
+fn panic(_info: &PanicInfo) -> ! {
+    // SAFETY: never executed: a binary that references this symbol does not link.
+    unsafe { autopilot_must_not_panic() }
+}
+
+/// With `locate-panics` the binary links whatever panics; the surviving panic paths are then
+/// the calls into `core::panicking` and `rust_begin_unwind` in the disassembly.
+#[cfg(feature = "locate-panics")]
+#[panic_handler]
+#[inline(never)]
+fn panic(_info: &PanicInfo) -> ! {
+    loop {
+        core::hint::spin_loop();
+    }
+}
+
+/// Capacity of [`FrameSink`] in bytes: two host-bound frames, the most one request produces.
+pub const SINK_CAPACITY: usize = 2 * MAX_HOST_BOUND_FRAME;
+
+/// A fixed-capacity byte sink standing in for a UART transmit buffer.
+///
+/// Like a blocking UART, `write` takes at least one byte of a non-empty buffer or fails; it
+/// never returns `Ok(0)` for a non-empty buffer, which `embedded_io::Write::write_all` turns
+/// into a panic. A board's UART writer must keep that contract too.
+#[derive(Debug)]
+pub struct FrameSink {
+    buf: [u8; SINK_CAPACITY],
+    len: usize,
+}
+
+impl embedded_io::ErrorType for FrameSink {
+    type Error = ErrorKind;
+}
+
+impl Write for FrameSink {
+    fn write(&mut self, bytes: &[u8]) -> Result<usize, ErrorKind> {
+        if bytes.is_empty() {
+            return Ok(0);
+        }
+        let free = self.buf.get_mut(self.len..).unwrap_or_default();
+        let n = free.len().min(bytes.len());
+        if n == 0 {
+            return Err(ErrorKind::OutOfMemory);
+        }
+        for (d, s) in free.iter_mut().zip(bytes) {
+            *d = *s;
+        }
+        self.len = self.len.saturating_add(n);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> Result<(), ErrorKind> {
+        Ok(())
+    }
+}
+
+/// Checked: the fixed-rate loop body.
+#[no_mangle]
+pub fn check_step(ap: &mut Autopilot, frame: &SensorFrame) -> ActuatorCommand {
+    ap.step(frame)
+}
+
+/// Checked: the board-time watchdog.
+#[no_mangle]
+pub fn check_board_tick(ap: &mut Autopilot, now_ms: u32) -> Option<ActuatorCommand> {
+    ap.board_tick(now_ms)
+}
+
+/// Checked: the link's watchdog tick, which frames the failsafe command.
+#[no_mangle]
+pub fn check_link_tick(
+    link: &mut FirmwareLink,
+    now_ms: u32,
+    out: &mut FrameSink,
+) -> Result<bool, LinkError<ErrorKind>> {
+    link.tick(now_ms, out)
+}
+
+/// Checked: the wire path of [`FirmwareLink::on_bytes`] (decoder, request handler, encoder,
+/// sink) for every request but a parameter upload, which is dropped here (see the crate docs).
+///
+/// Returns the number of requests handled.
+#[no_mangle]
+pub fn check_request_path(
+    decoder: &mut VehicleDecoder,
+    ap: &mut Autopilot,
+    bytes: &[u8],
+    tx: &mut [u8; MAX_HOST_BOUND_FRAME],
+    out: &mut FrameSink,
+) -> Result<usize, LinkError<ErrorKind>> {
+    let mut handled = 0usize;
+    for &b in bytes {
+        match decoder.push(b) {
+            Some(Ok(VehicleBound::Params(_))) | Some(Err(_)) | None => {}
+            Some(Ok(msg)) => {
+                ap.set_link_counters(decoder.counters());
+                for reply in ap.handle(&msg).iter() {
+                    let frame = encode_host_bound(reply, tx).map_err(LinkError::Encode)?;
+                    out.write_all(frame).map_err(LinkError::Write)?;
+                }
+                handled = handled.saturating_add(1);
+            }
+        }
+    }
+    Ok(handled)
+}
+
+/// Checked with `with-synthesis` only: the whole request handler, parameter uploads included.
+#[cfg(feature = "with-synthesis")]
+#[no_mangle]
+pub fn check_handle(ap: &mut Autopilot, msg: &VehicleBound) -> firmware::Replies {
+    ap.handle(msg)
+}
+
+/// Checked with `with-synthesis` only: the whole link, bytes in, replies framed out.
+#[cfg(feature = "with-synthesis")]
+#[no_mangle]
+pub fn check_on_bytes(
+    link: &mut FirmwareLink,
+    bytes: &[u8],
+    out: &mut FrameSink,
+) -> Result<usize, LinkError<ErrorKind>> {
+    link.on_bytes(bytes, out)
+}
+
+/// Checked with `with-synthesis` only: start-up, with gain synthesis.
+#[cfg(feature = "with-synthesis")]
+#[no_mangle]
+pub fn check_new(
+    params: firmware::model::VehicleParams,
+    cfg: firmware::AutopilotConfig,
+    tuning: protocol::ControllerTuning,
+) -> Result<Autopilot, firmware::AutopilotError> {
+    Autopilot::new(params, cfg, tuning)
+}
+
+/// Checked with `deliberate-panic` only: indexes an array with a value from the input, so the
+/// bounds-check panic survives and the link must fail.
+#[cfg(feature = "deliberate-panic")]
+#[no_mangle]
+#[allow(clippy::indexing_slicing)]
+pub fn check_deliberate_panic(frame: &SensorFrame) -> f32 {
+    frame.position_ned_m[frame.seq as usize]
+}
+
+#[entry]
+fn main() -> ! {
+    black_box(check_step as fn(_, _) -> _);
+    black_box(check_board_tick as fn(_, _) -> _);
+    black_box(check_link_tick as fn(_, _, _) -> _);
+    black_box(check_request_path as fn(_, _, _, _, _) -> _);
+    #[cfg(feature = "with-synthesis")]
+    {
+        black_box(check_handle as fn(_, _) -> _);
+        black_box(check_on_bytes as fn(_, _, _) -> _);
+        black_box(check_new as fn(_, _, _) -> _);
+    }
+    #[cfg(feature = "deliberate-panic")]
+    black_box(check_deliberate_panic as fn(_) -> _);
+    loop {
+        core::hint::spin_loop();
+    }
+}
