@@ -120,6 +120,7 @@ struct LoopState {
     ilos: IntegralLos,
     last_alloc: Allocation,
     engaged: bool,
+    started: bool,
 }
 
 /// Input-validation outcome.
@@ -319,7 +320,17 @@ impl Autopilot {
             }
             VehicleBound::Mission(m) => ack_or_nack(m.seq, self.load_mission(m)),
             VehicleBound::Params(p) => ack_or_nack(p.seq, self.load_tuning(&p.tuning)),
-            VehicleBound::Command(c) => ack_or_nack(c.seq, self.command(c.command)),
+            VehicleBound::Command(c) => {
+                let r = self.command(c.command);
+                if r.is_ok() && matches!(c.command, Command::Abort) {
+                    // Drive the actuators safe now, not at the next sensor frame (which may
+                    // never come: an abort is often sent because frames stopped).
+                    let cmd = neutral(self.last_cmd.seq, Mode::Failsafe, 0);
+                    self.last_cmd = cmd;
+                    let _ = out.push(HostBound::Actuator(cmd));
+                }
+                ack_or_nack(c.seq, r)
+            }
             VehicleBound::Heartbeat(h) => {
                 self.schema_ok = protocol::schema_compatible(h);
                 HostBound::Heartbeat(self.heartbeat())
@@ -335,8 +346,11 @@ impl Autopilot {
         }
         let mission = Mission::from_upload(m, self.cfg.max_speed_mps)?;
         self.mission = Some(mission);
-        if self.mode == Mode::Armed {
+        // A new mission always needs a new Arm: it disarms, and it ends a (recoverable)
+        // failsafe so that recovery cannot start tracking a mission nobody armed.
+        if matches!(self.mode, Mode::Armed | Mode::Failsafe | Mode::Complete) {
             self.mode = Mode::Idle;
+            self.reason = FailsafeReason::None;
         }
         Ok(())
     }
@@ -377,8 +391,16 @@ impl Autopilot {
                     return Err(NackReason::WrongMode);
                 }
                 self.state = LoopState::default();
+                // The output a rejected first frame holds: neutral, like the cleared rudder
+                // memory (not the command of a run before an abort and re-arm).
+                self.last_cmd = neutral(self.last_cmd.seq, Mode::Tracking, 0);
                 self.mode = Mode::Tracking;
+                // Both staleness clocks start now: a pause before Start is no stale sensor, and
+                // a restarted host's seq and time (starting again) are accepted.
                 self.last_frame_board_ms = self.last_board_ms;
+                self.last_seq = None;
+                self.last_time_ms = None;
+                self.rejected_in_row = 0;
                 Ok(())
             }
             Command::Abort => {
@@ -597,6 +619,12 @@ impl Autopilot {
         } else {
             leg_speed
         };
+        if !st.started {
+            // First tracking step after Start or recovery: the speed reference starts at the
+            // measured speed (not 0, which would stop the propeller after a short outage).
+            st.speed_ref.reset(u.max(0.0));
+            st.started = true;
+        }
         let cfg = &self.cfg;
         st.speed_ref
             .step(u_cmd, t.speed_bandwidth_radps, cfg.speed_accel_max_mps2, dt);

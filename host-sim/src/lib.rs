@@ -1,7 +1,10 @@
 //! HUGIN 6-DOF simulator library.
 pub mod actuators;
 pub mod environment;
+pub mod faults;
 pub mod link;
+pub mod link_pty;
+pub mod montecarlo;
 pub mod plant;
 pub mod report;
 pub mod runner;

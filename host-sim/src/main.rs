@@ -29,15 +29,65 @@ enum Cmd {
         /// Also write the raw link bytes to link-up.bin and link-down.bin.
         #[arg(long)]
         capture: bool,
+        /// Where the firmware runs: in this process, or on the emulated board
+        /// (qemu-system-arm -M mps2-an386, UART0 on a pty; needs --firmware).
+        #[arg(long, default_value = "in-process", value_parser = ["in-process", "pty"])]
+        link: String,
+        /// Board ELF for --link pty (built by `cargo board`).
+        #[arg(
+            long,
+            default_value = "firmware/boards/mps2-an386/target/thumbv7em-none-eabihf/release/mps2-an386"
+        )]
+        firmware: PathBuf,
+    },
+    /// Random starts in parallel (issue 6): writes DIR/montecarlo.json.
+    Montecarlo {
+        /// Number of runs.
+        #[arg(long, default_value_t = 1000)]
+        runs: u64,
+        /// Master seed (run i uses stream i).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output directory.
+        #[arg(long, default_value = "out/montecarlo")]
+        out: PathBuf,
     },
 }
 
 fn main() -> Result<()> {
     match Cli::parse().cmd {
+        Cmd::Montecarlo { runs, seed, out } => {
+            let bar = ProgressBar::new(runs);
+            bar.set_style(
+                ProgressStyle::with_template("montecarlo [{bar:40}] {pos}/{len} {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            let base = Scenario::case_study()?;
+            let report = host_sim::montecarlo::run_many(&base, runs, seed, &|| bar.inc(1));
+            bar.finish();
+            let t = &report.totals;
+            println!(
+                "{} of {} converged ({:.1} %), {} errors, wall {:.1} s",
+                t.converged,
+                t.runs,
+                100.0 * t.converged_fraction,
+                t.errors,
+                t.wall_s
+            );
+            for r in report.runs.iter().filter(|r| !r.converged) {
+                println!("  not converged: {r:?}");
+            }
+            std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+            let path = out.join("montecarlo.json");
+            std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
+            println!("wrote {}", path.display());
+        }
         Cmd::Run {
             scenario,
             out,
             capture,
+            link,
+            firmware,
         } => {
             let s = match scenario {
                 Some(p) => Scenario::load(&p)?,
@@ -54,7 +104,17 @@ fn main() -> Result<()> {
                 ..RunOptions::default()
             };
             let started = std::time::Instant::now();
-            let outp = run_in_process(&s, &opts, &mut |f| bar.set_position((f * 1000.0) as u64))?;
+            let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
+            let outp = if link == "pty" {
+                let board = host_sim::link_pty::PtyLink::spawn(&firmware)?;
+                bar.println(format!(
+                    "firmware on QEMU mps2-an386, UART0 on {}",
+                    board.pty_path().display()
+                ));
+                host_sim::runner::run(&s, board, &opts, &mut progress)?
+            } else {
+                run_in_process(&s, &opts, &mut progress)?
+            };
             bar.finish();
             let wall = started.elapsed().as_secs_f64();
             println!("{}", print_table(&outp.summary));

@@ -2,12 +2,13 @@
 //! command answering frame k (matched by sequence number), then integrates one control
 //! period (DESIGN.md 2, as PX4's lock-step does).
 
+use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::{InProcessLink, Link};
 use crate::plant::{kinematics::wrap_angle, Plant, State};
 use crate::report::{mode_code, summarize, Sample, Summary};
 use crate::scenario::Scenario;
 use crate::sensors::{time_ms, SensorModel};
-use crate::session::{Capture, Session};
+use crate::session::{Capture, Session, SessionError};
 use crate::vehicle::load_vehicle;
 use anyhow::{bail, Context, Result};
 use firmware::guidance::LegFrame;
@@ -34,6 +35,11 @@ pub struct RunOutput {
     pub last_telemetry: Option<Telemetry>,
     /// Bytes sent to / received from the vehicle.
     pub bytes_up_down: (u64, u64),
+    /// What the scenario's `[faults]` injected (all zero without faults).
+    pub fault_stats: FaultStats,
+    /// Times (s) of the steps whose reply never came (lost to an injected link fault): the
+    /// plant kept the previous command for that step.
+    pub held_command_times_s: Vec<f64>,
 }
 
 /// Options that do not belong in a scenario file.
@@ -74,16 +80,25 @@ pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
     Ok(InProcessLink::new(FirmwareLink::new(ap)))
 }
 
-/// Runs a scenario against the firmware in this process.
+/// Runs a scenario against the firmware in this process. The in-process firmware answers
+/// synchronously (a reply is in the pipe when `send` returns), so the reply timeout is zero:
+/// a reply lost to an injected fault costs no wall time.
 pub fn run_in_process(
     s: &Scenario,
     opts: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunOutput> {
-    run(s, in_process_link(s)?, opts, progress)
+    let opts = RunOptions {
+        timeout: Duration::ZERO,
+        ..*opts
+    };
+    run(s, in_process_link(s)?, &opts, progress)
 }
 
-/// Runs a scenario over any link.
+/// Runs a scenario over any link, with the scenario's `[faults]` injected between the
+/// session and the link once the run has started. With link faults configured, a missing
+/// reply is tolerated (the previous command is held for that step and its time recorded)
+/// and a speed command is retried on the next step; without them, it aborts the run.
 pub fn run<L: Link>(
     s: &Scenario,
     link: L,
@@ -112,6 +127,9 @@ pub fn run<L: Link>(
     );
     let mut plant = Plant::new(&truth, s.plant_form, &s.integrator, &s.current, initial)?;
     let mut sensors = SensorModel::new(&s.sensors)?;
+    let link = FaultLink::new(link, &s.faults).context("scenario [faults]")?;
+    let mut sensor_faults = SensorFaults::new(&s.faults).context("scenario [faults]")?;
+    let tolerate = s.faults.link_faults_enabled();
     let mut session = Session::new(link, opts.timeout, opts.capture);
 
     // Handshake and uploads: each must be acked before the run starts.
@@ -149,21 +167,45 @@ pub fn run<L: Link>(
         .collect();
     let mut samples = Vec::with_capacity(steps as usize + 1);
     let mut last_tel = None;
+    let mut last_cmd: Option<protocol::ActuatorCommand> = None;
+    let mut held = Vec::new();
+    session.link_mut().activate();
     for k in 0..steps {
         let t = k as f64 * dt;
         while let Some(st) = speed_steps.get(next_speed) {
             if st.t_s > t + 1e-9 {
                 break;
             }
-            session
-                .command(Command::SetSpeed(st.speed_mps as f32))?
-                .map_err(|r| anyhow::anyhow!("speed command at {} s refused: {r:?}", st.t_s))?;
+            match session.command(Command::SetSpeed(st.speed_mps as f32)) {
+                // Lost to an injected fault: retry on the next step.
+                Err(SessionError::Timeout { .. }) if tolerate => break,
+                r => {
+                    r?.map_err(|r| anyhow::anyhow!("speed command at {} s refused: {r:?}", st.t_s))?
+                }
+            }
             next_speed += 1;
         }
         session.link_mut().board_time(time_ms(t))?;
         let seq = u32::try_from(k + 1).context("sequence number overflow")?;
-        let frame = sensors.measure(seq, t, plant.state());
-        let (cmd, tel) = session.exchange(&frame)?;
+        let mut frame = sensors.measure(seq, t, plant.state());
+        sensor_faults.apply(&mut frame);
+        let (cmd, tel) = match session.exchange(&frame) {
+            Ok(r) => r,
+            Err(SessionError::Timeout { .. }) if tolerate => {
+                held.push(t);
+                let prev = last_cmd.unwrap_or(protocol::ActuatorCommand {
+                    seq: 0,
+                    rpm: 0.0,
+                    dive_rudder_rad: 0.0,
+                    steering_rudder_rad: 0.0,
+                    mode: Mode::Armed,
+                    status: 0,
+                });
+                (prev, None)
+            }
+            Err(e) => return Err(e.into()),
+        };
+        last_cmd = Some(cmd);
         if tel.is_some() {
             last_tel = tel;
         }
@@ -177,9 +219,24 @@ pub fn run<L: Link>(
             break;
         }
     }
+    // Shut the vehicle down so an emulated board exits (host_sim::link_pty); acked like any
+    // command, so the summary is only produced when the vehicle was alive to the end.
+    match session.command(Command::Shutdown) {
+        // Lost to an injected fault: the run itself is complete.
+        Err(SessionError::Timeout { .. }) if tolerate => {}
+        r => r?.map_err(|r| anyhow::anyhow!("shutdown refused: {r:?}"))?,
+    }
     progress(1.0);
     let summary = summarize(&samples, &s.speed_steps());
+    let (up, down) = session.link_mut().stats();
+    let fault_stats = FaultStats {
+        up,
+        down,
+        sensor: sensor_faults.stats(),
+    };
     Ok(RunOutput {
+        fault_stats,
+        held_command_times_s: held,
         samples,
         summary,
         waypoints_ned_m: waypoints,

@@ -98,6 +98,9 @@ pub struct Scenario {
     /// Controller tuning uploaded at start (default: the firmware's `DEFAULT_TUNING`).
     #[serde(default)]
     pub tuning: Option<ControllerTuning>,
+    /// Injected link and sensor faults (default: none).
+    #[serde(default)]
+    pub faults: crate::faults::FaultConfig,
     /// Directory the relative paths are resolved against (set by the loader).
     #[serde(skip)]
     pub base_dir: PathBuf,

@@ -130,6 +130,10 @@ impl<L: Link> Session<L> {
         mut pick: impl FnMut(&HostBound) -> Option<T>,
     ) -> Result<T, SessionError> {
         let deadline = Instant::now() + self.timeout;
+        // The link is polled at least once, so a zero timeout means "what has arrived" (the
+        // in-process link answers synchronously) and a descheduled thread cannot time out
+        // without having looked.
+        let mut polled = false;
         loop {
             if let Some(pos) = self.inbox.iter().position(|m| pick(m).is_some()) {
                 let msg = self.inbox.remove(pos);
@@ -138,14 +142,15 @@ impl<L: Link> Session<L> {
                 }
             }
             let now = Instant::now();
-            if now >= deadline {
+            if polled && now >= deadline {
                 return Err(SessionError::Timeout {
                     what,
                     seq,
                     timeout: self.timeout,
                 });
             }
-            self.pump(deadline - now)?;
+            self.pump(deadline.saturating_duration_since(now))?;
+            polled = true;
         }
     }
 

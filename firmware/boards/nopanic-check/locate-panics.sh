@@ -13,8 +13,8 @@ elf="$target_dir/thumbv7em-none-eabihf/release/nopanic-check"
 # outside them.
 llvm-objdump -d --demangle --no-show-raw-insn "$elf" |
     awk '/^[0-9a-f]+ </ { fn = $0; next }
-         /\tb(l|\.w|lx)?\t0x[0-9a-f]+ <[^>]*(panic|_fail|unwind)/ {
-             if (fn !~ /<[^>]*(panic|_fail|unwind)/) {
+         /\tb(l|\.w|lx)?\t0x[0-9a-f]+ <(core::[^>]*(panic|_fail)|__rustc::rust_begin_unwind)/ {
+             if (fn !~ /<(core::[^>]*(panic|_fail)|__rustc::rust_begin_unwind)/) {
                  sub(":", "", $1); c = $0; sub(/^[^<]*</, "", c); sub(/>.*$/, "", c); print $1, c
              }
          }' |

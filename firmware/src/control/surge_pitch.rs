@@ -65,7 +65,7 @@ pub struct SurgePitchInput {
 /// Output of one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurgePitchOutput {
-    /// Commanded (T [N], delta_D [rad]).
+    /// Commanded `(T, delta_D)`: thrust in N, dive rudder in rad.
     pub tau: [f32; 2],
     /// Sliding surface sigma1.
     pub sigma: f32,

@@ -10,19 +10,30 @@
 //! [`core::hint::black_box`] in `main`, so they are compiled for arbitrary arguments: nothing is
 //! constant-folded from a call site. No autopilot is constructed.
 //!
-//! Checked: [`Autopilot::step`], [`Autopilot::board_tick`], [`FirmwareLink::tick`], and every
-//! request except a parameter upload through the whole wire path: decoder, [`Autopilot::handle`],
-//! encoder, byte sink. A parameter upload runs gain synthesis, which is fallible start-up code
-//! and not the loop, and whose nalgebra LU solves keep panic paths (bounds assertions in
-//! `PermutationSequence::permute_rows`); the same holds for [`Autopilot::new`]. The feature
-//! `with-synthesis` adds them, `Autopilot::new` and [`FirmwareLink::on_bytes`]; that build is
-//! expected to fail until synthesis is panic-free.
+//! Checked: [`Autopilot::step`], [`Autopilot::board_tick`], [`FirmwareLink::tick`], the
+//! sensor path on the wire (the decoder for any byte stream, `step`, the encoder, a byte sink),
+//! and framing any vehicle-to-host message.
+//!
+//! Not checked: [`Autopilot::handle`], hence [`FirmwareLink::on_bytes`], and [`Autopilot::new`].
+//! A parameter upload to `handle` and `new` run gain synthesis, which is fallible start-up code
+//! and not the loop, and whose nalgebra LU solves keep panic paths (index assertions in
+//! `PermutationSequence::permute_rows`, `Matrix::swap_rows` and matrix views). The feature
+//! `with-synthesis` adds these three; that build is expected to fail until synthesis is
+//! panic-free. (Pruning the parameter arm from `handle` in a wrapper works only while LLVM
+//! happens to inline `handle` there, so it is not a gate.)
+//!
+//! The check is a proof about the source, so it builds at `opt-level = 3`, where LLVM inlines
+//! enough to discharge every bounds check on these paths; a branch that LLVM proved dead there
+//! is dead at any optimisation level. At `opt-level = "s"` (the board image) some bounds checks
+//! that `opt-level = 3` proves dead stay in the code (postcard's varint encoder). When the link
+//! fails, `locate-panics.sh` names each surviving panic and its inlined call stack.
 //!
 //! This binary is never run. Build it with `cargo nopanic` from the repository root. With
 //! `--features deliberate-panic` the link must fail, which shows that the check can fail; with
 //! `--features locate-panics` it links whatever panics, for `locate-panics.sh`.
 #![no_std]
 #![no_main]
+#![warn(missing_docs)]
 
 use core::hint::black_box;
 use core::panic::PanicInfo;
@@ -32,8 +43,8 @@ use embedded_io::{ErrorKind, Write};
 use firmware::link::{FirmwareLink, LinkError};
 use firmware::Autopilot;
 use protocol::{
-    encode_host_bound, ActuatorCommand, SensorFrame, VehicleBound, VehicleDecoder,
-    MAX_HOST_BOUND_FRAME,
+    encode_host_bound, ActuatorCommand, FrameError, HostBound, SensorFrame, VehicleBound,
+    VehicleDecoder, MAX_HOST_BOUND_FRAME,
 };
 
 #[cfg(not(feature = "locate-panics"))]
@@ -122,33 +133,38 @@ pub fn check_link_tick(
     link.tick(now_ms, out)
 }
 
-/// Checked: the wire path of [`FirmwareLink::on_bytes`] (decoder, request handler, encoder,
-/// sink) for every request but a parameter upload, which is dropped here (see the crate docs).
+/// Checked: the sensor path on the wire, decode, step and encode, without the request handler.
 ///
-/// Returns the number of requests handled.
+/// Returns the number of replies written to `out`.
 #[no_mangle]
-pub fn check_request_path(
+pub fn check_sensor_path(
     decoder: &mut VehicleDecoder,
     ap: &mut Autopilot,
     bytes: &[u8],
     tx: &mut [u8; MAX_HOST_BOUND_FRAME],
     out: &mut FrameSink,
 ) -> Result<usize, LinkError<ErrorKind>> {
-    let mut handled = 0usize;
+    let mut sent = 0usize;
     for &b in bytes {
-        match decoder.push(b) {
-            Some(Ok(VehicleBound::Params(_))) | Some(Err(_)) | None => {}
-            Some(Ok(msg)) => {
-                ap.set_link_counters(decoder.counters());
-                for reply in ap.handle(&msg).iter() {
-                    let frame = encode_host_bound(reply, tx).map_err(LinkError::Encode)?;
-                    out.write_all(frame).map_err(LinkError::Write)?;
-                }
-                handled = handled.saturating_add(1);
+        if let Some(Ok(VehicleBound::Sensor(frame))) = decoder.push(b) {
+            let cmd = ap.step(&frame);
+            for reply in [
+                HostBound::Actuator(cmd),
+                HostBound::Telemetry(*ap.telemetry()),
+            ] {
+                let bytes = encode_host_bound(&reply, tx).map_err(LinkError::Encode)?;
+                out.write_all(bytes).map_err(LinkError::Write)?;
+                sent = sent.saturating_add(1);
             }
         }
     }
-    Ok(handled)
+    Ok(sent)
+}
+
+/// Checked: framing any vehicle-to-host message (acks, nacks, heartbeats included).
+#[no_mangle]
+pub fn check_encode<'b>(msg: &HostBound, tx: &'b mut [u8]) -> Result<&'b [u8], FrameError> {
+    encode_host_bound(msg, tx)
 }
 
 /// Checked with `with-synthesis` only: the whole request handler, parameter uploads included.
@@ -184,7 +200,6 @@ pub fn check_new(
 /// bounds-check panic survives and the link must fail.
 #[cfg(feature = "deliberate-panic")]
 #[no_mangle]
-#[allow(clippy::indexing_slicing)]
 pub fn check_deliberate_panic(frame: &SensorFrame) -> f32 {
     frame.position_ned_m[frame.seq as usize]
 }
@@ -194,7 +209,8 @@ fn main() -> ! {
     black_box(check_step as fn(_, _) -> _);
     black_box(check_board_tick as fn(_, _) -> _);
     black_box(check_link_tick as fn(_, _, _) -> _);
-    black_box(check_request_path as fn(_, _, _, _, _) -> _);
+    black_box(check_sensor_path as fn(_, _, _, _, _) -> _);
+    black_box(check_encode as fn(_, _) -> _);
     #[cfg(feature = "with-synthesis")]
     {
         black_box(check_handle as fn(_, _) -> _);

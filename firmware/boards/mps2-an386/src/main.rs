@@ -1,0 +1,151 @@
+//! The autopilot firmware on QEMU's Arm MPS2+ AN386 board (Cortex-M4F, `qemu-system-arm -M
+//! mps2-an386`), flying host-sim's HUGIN over UART0 in lock-step.
+//!
+//! # Design
+//! - **Loop.** A polling main loop: bytes waiting on UART0 go to [`FirmwareLink::on_bytes`],
+//!   which runs one autopilot step per sensor frame and writes the replies back to the UART.
+//!   The sensor frame is the tick (DESIGN.md 2); the board itself has no loop timer.
+//! - **Board time.** SysTick interrupts at 1 kHz from the 25 MHz system clock and counts
+//!   milliseconds; every loop pass calls [`FirmwareLink::tick`], so the stale-frame watchdog
+//!   fires in board time when frames stop (a stalled link puts the vehicle into failsafe).
+//!   Without `-icount` QEMU's virtual clock is the host's monotonic clock, so board time is
+//!   wall time.
+//! - **Vehicle.** The same HUGIN parameters as host-sim, generated at build time from
+//!   `host-sim/vehicles/hugin-1000.toml` (build.rs), with the default configuration and
+//!   tuning: what `host_sim::runner::in_process_link` builds for a 10 Hz scenario.
+//! - **Exit.** Semihosting `SYS_EXIT`: success 100 ms of board time after a Shutdown command
+//!   (so the command's ack leaves the UART and the host reads it before QEMU closes the pty),
+//!   failure on a panic or when the autopilot cannot be built. Log lines go to QEMU's
+//!   semihosting console (its stderr), not to the link.
+#![no_std]
+#![no_main]
+#![deny(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
+
+mod uart;
+
+use core::panic::PanicInfo;
+use core::sync::atomic::{AtomicU32, Ordering};
+
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::{entry, exception};
+use cortex_m_semihosting::{debug, hprintln};
+use embedded_io::{Read, ReadReady};
+use firmware::link::FirmwareLink;
+use firmware::model::{ActuationParams, DampingParams, MassParams, VehicleParams};
+use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
+
+use crate::uart::{CmsdkUart, UART0_BASE};
+
+include!(concat!(env!("OUT_DIR"), "/vehicle.rs"));
+
+/// System (and APB) clock of the MPS2+ AN386 as QEMU models it, Hz.
+pub const SYSCLK_HZ: u32 = 25_000_000;
+/// UART0 baud rate (QEMU does not pace the UART; this only sets a valid BAUDDIV).
+pub const BAUD: u32 = 115_200;
+/// Board time after a Shutdown command before the exit, ms (module docs).
+pub const SHUTDOWN_DRAIN_MS: u32 = 100;
+/// Line printed on the semihosting console once the autopilot is built and UART0 listens;
+/// host-sim's pty link waits for it before talking.
+pub const READY_LINE: &str = "mps2-an386: ready";
+
+/// Milliseconds since boot, counted by the SysTick handler (wraps after 49 days).
+static BOARD_MS: AtomicU32 = AtomicU32::new(0);
+
+#[exception]
+fn SysTick() {
+    BOARD_MS.fetch_add(1, Ordering::Relaxed);
+}
+
+fn now_ms() -> u32 {
+    BOARD_MS.load(Ordering::Relaxed)
+}
+
+#[entry]
+fn main() -> ! {
+    let Some(mut cp) = cortex_m::Peripherals::take() else {
+        fail("core peripherals already taken")
+    };
+    cp.SYST.set_clock_source(SystClkSource::Core);
+    cp.SYST.set_reload(SYSCLK_HZ / 1000 - 1);
+    cp.SYST.clear_current();
+    cp.SYST.enable_interrupt();
+    cp.SYST.enable_counter();
+
+    // SAFETY: UART0 is used by this loop only.
+    let mut uart = unsafe { CmsdkUart::new(UART0_BASE, SYSCLK_HZ, BAUD) };
+    let autopilot = match Autopilot::new(HUGIN_1000, AutopilotConfig::default(), DEFAULT_TUNING) {
+        Ok(a) => a,
+        Err(e) => {
+            hprintln!(
+                "mps2-an386: autopilot rejected the vehicle or tuning: {:?}",
+                e
+            );
+            fail("autopilot construction failed")
+        }
+    };
+    let mut link = FirmwareLink::new(autopilot);
+    hprintln!("{} (boot took {} ms)", READY_LINE, now_ms());
+
+    let mut rx = [0u8; 64];
+    let mut encode_errors = 0u32;
+    let mut shutdown_at: Option<u32> = None;
+    loop {
+        let now = now_ms();
+        // The UART's error type is Infallible: only a frame-encoding error (a protocol sizing
+        // bug that drops one reply) can come back, and it is counted.
+        if let Ok(true) = uart.read_ready() {
+            let Ok(n) = uart.read(&mut rx);
+            if link
+                .on_bytes(rx.get(..n).unwrap_or(&[]), &mut uart)
+                .is_err()
+            {
+                encode_errors = encode_errors.saturating_add(1);
+            }
+        }
+        if link.tick(now, &mut uart).is_err() {
+            encode_errors = encode_errors.saturating_add(1);
+        }
+        if link.autopilot.shutdown_requested() {
+            let at = *shutdown_at.get_or_insert(now);
+            if now.wrapping_sub(at) >= SHUTDOWN_DRAIN_MS {
+                let c = link.counters();
+                hprintln!(
+                    "mps2-an386: shutdown at {} ms; frames ok {}, crc {}, cobs {}, decode {}, \
+                     overflow {}; encode errors {}",
+                    now,
+                    c.frames_ok,
+                    c.crc_errors,
+                    c.cobs_errors,
+                    c.decode_errors,
+                    c.overflow_errors,
+                    encode_errors
+                );
+                debug::exit(debug::EXIT_SUCCESS);
+            }
+        }
+    }
+}
+
+/// Logs `why` and ends the emulation with a failure status.
+fn fail(why: &str) -> ! {
+    hprintln!("mps2-an386: {}", why);
+    debug::exit(debug::EXIT_FAILURE);
+    // Only reached on hardware without a debugger attached.
+    loop {
+        cortex_m::asm::bkpt();
+    }
+}
+
+#[panic_handler]
+fn panic(info: &PanicInfo) -> ! {
+    hprintln!("mps2-an386: panic: {}", info);
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::bkpt();
+    }
+}

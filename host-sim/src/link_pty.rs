@@ -1,0 +1,391 @@
+//! The firmware on QEMU's emulated Cortex-M4F board (`qemu-system-arm -M mps2-an386`), reached
+//! through a pseudo-terminal.
+//!
+//! # Design
+//! - **Start-up.** [`PtyLink::spawn`] starts QEMU with UART0 on a new pty (`-serial pty`) and
+//!   semihosting on (the board's log lines and its exit status), reads QEMU's "char device
+//!   redirected to /dev/pts/N" line, opens that pty, and waits for the board's ready line
+//!   ([`READY_LINE`]) before returning, so the first request does not race the board's boot
+//!   (gain synthesis). QEMU sets the pty to raw mode itself (`qemu_openpty_raw`), so no
+//!   termios call is needed and std suffices.
+//! - **Receive.** A reader thread does blocking reads on the pty and forwards chunks over a
+//!   channel; [`Link::recv`] waits on the channel with `recv_timeout`, in slices of
+//!   [`EXIT_POLL`] so that a dead QEMU is noticed even if the pty stays quiet. The emulated
+//!   UART writes one byte per syscall, so after the first bytes `recv` keeps collecting until
+//!   the line has been idle for [`IDLE_GAP`] (UART idle-line detection): the actuator command
+//!   and the telemetry of a step then arrive in one call, as the in-process link delivers them.
+//! - **Failure.** When QEMU dies the pty master closes and the reader sees EIO at once;
+//!   `recv` and `send` then return [`LinkError::Closed`] naming QEMU's exit status and the
+//!   tail of its console output.
+//! - **Stop.** Dropping the link waits up to [`EXIT_GRACE`] for QEMU to exit by itself (the
+//!   board exits through semihosting after a Shutdown command), then kills it.
+//!
+//! A Unix socket (`-serial unix:`) would avoid QEMU's pty reconnect poll (QEMU notices a newly
+//! opened pty within up to 1 s; the heartbeat timeout covers it), but the pty is what a real
+//! serial port looks like to host-sim, which is the point of this link.
+
+use crate::link::{Link, LinkError};
+use std::ffi::OsString;
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex};
+use std::thread;
+use std::time::{Duration, Instant};
+
+/// Line the board prints on its semihosting console once it listens on UART0 (must match
+/// `READY_LINE` in `firmware/boards/mps2-an386/src/main.rs`).
+pub const READY_LINE: &str = "mps2-an386: ready";
+/// How often a waiting `recv` checks whether QEMU is still alive.
+pub const EXIT_POLL: Duration = Duration::from_millis(50);
+/// Idle time that ends a burst of received bytes (module docs).
+pub const IDLE_GAP: Duration = Duration::from_millis(1);
+/// How long dropping the link waits for QEMU to exit by itself before killing it.
+pub const EXIT_GRACE: Duration = Duration::from_secs(2);
+/// Console output kept for error messages, bytes.
+const CONSOLE_KEEP: usize = 4096;
+
+/// How to start QEMU.
+#[derive(Debug, Clone)]
+pub struct PtyOptions {
+    /// QEMU executable; default `qemu-system-arm` (looked up on PATH).
+    pub qemu: OsString,
+    /// Longest wait for the pty line and the board's ready line; default 10 s.
+    pub startup_timeout: Duration,
+}
+
+impl Default for PtyOptions {
+    fn default() -> Self {
+        Self {
+            qemu: "qemu-system-arm".into(),
+            startup_timeout: Duration::from_secs(10),
+        }
+    }
+}
+
+enum RxEvent {
+    Bytes(Vec<u8>),
+    Closed(String),
+}
+
+/// The board firmware running in a QEMU child process, over a pty.
+pub struct PtyLink {
+    child: Child,
+    port: File,
+    rx: Receiver<RxEvent>,
+    console: Arc<Mutex<String>>,
+    pty_path: PathBuf,
+    closed: Option<String>,
+}
+
+impl std::fmt::Debug for PtyLink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PtyLink")
+            .field("qemu_pid", &self.child.id())
+            .field("pty_path", &self.pty_path)
+            .finish_non_exhaustive()
+    }
+}
+
+fn push_console(console: &Mutex<String>, line: &str) {
+    if let Ok(mut c) = console.lock() {
+        c.push_str(line);
+        c.push('\n');
+        if c.len() > 2 * CONSOLE_KEEP {
+            let cut = c.len() - CONSOLE_KEEP;
+            let cut = (cut..c.len()).find(|&i| c.is_char_boundary(i)).unwrap_or(0);
+            c.drain(..cut);
+        }
+    }
+}
+
+/// Forwards QEMU's console lines to the shared buffer and, during start-up, to `lines`.
+fn console_thread(
+    stream: impl Read + Send + 'static,
+    console: Arc<Mutex<String>>,
+    lines: Sender<String>,
+) {
+    thread::spawn(move || {
+        for line in BufReader::new(stream).lines() {
+            let Ok(line) = line else { break };
+            push_console(&console, &line);
+            // The receiver is gone after start-up; later lines only go to the buffer.
+            let _ = lines.send(line);
+        }
+    });
+}
+
+impl PtyLink {
+    /// Starts `qemu-system-arm` on `firmware` (the board ELF) with default options.
+    pub fn spawn(firmware: &Path) -> Result<Self, LinkError> {
+        Self::spawn_with(firmware, &PtyOptions::default())
+    }
+
+    /// Starts QEMU on `firmware` and waits until the board is ready (module docs).
+    pub fn spawn_with(firmware: &Path, opts: &PtyOptions) -> Result<Self, LinkError> {
+        if !firmware.is_file() {
+            return Err(LinkError::Closed(format!(
+                "board firmware {} not found (build it with `cargo board`)",
+                firmware.display()
+            )));
+        }
+        let mut child = Command::new(&opts.qemu)
+            .args(["-M", "mps2-an386", "-display", "none", "-monitor", "none"])
+            .args(["-semihosting-config", "enable=on,target=native"])
+            .args(["-serial", "pty", "-kernel"])
+            .arg(firmware)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| {
+                LinkError::Closed(format!(
+                    "cannot start {} ({e}); install it with `apt-get install qemu-system-arm`",
+                    opts.qemu.to_string_lossy()
+                ))
+            })?;
+        let console = Arc::new(Mutex::new(String::new()));
+        let (lines_tx, lines) = mpsc::channel();
+        if let Some(out) = child.stdout.take() {
+            console_thread(out, console.clone(), lines_tx.clone());
+        }
+        if let Some(err) = child.stderr.take() {
+            console_thread(err, console.clone(), lines_tx);
+        }
+
+        let deadline = Instant::now() + opts.startup_timeout;
+        let mut pty_path = None;
+        let mut port = None;
+        let mut ready = false;
+        while !ready {
+            let wait = deadline.saturating_duration_since(Instant::now());
+            let line = match lines.recv_timeout(wait.min(EXIT_POLL)) {
+                Ok(line) => line,
+                Err(RecvTimeoutError::Timeout) if !wait.is_zero() => {
+                    if let Some(status) = child.try_wait()? {
+                        return Err(closed_message(
+                            &mut child,
+                            Some(status),
+                            &console,
+                            "start-up",
+                        ));
+                    }
+                    continue;
+                }
+                Err(_) => {
+                    let status = child.try_wait()?;
+                    let what =
+                        format!("start-up (no ready line within {:?})", opts.startup_timeout);
+                    let e = closed_message(&mut child, status, &console, &what);
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    return Err(e);
+                }
+            };
+            if let Some(rest) = line.split("char device redirected to ").nth(1) {
+                let path = PathBuf::from(rest.split_whitespace().next().unwrap_or_default());
+                // Open the pty before the board can answer anything, so no reply is dropped.
+                let file = OpenOptions::new().read(true).write(true).open(&path);
+                match file {
+                    Ok(f) => port = Some(f),
+                    Err(e) => {
+                        let _ = child.kill();
+                        let _ = child.wait();
+                        return Err(LinkError::Closed(format!(
+                            "cannot open QEMU's pty {}: {e}",
+                            path.display()
+                        )));
+                    }
+                }
+                pty_path = Some(path);
+            }
+            ready = line.contains(READY_LINE);
+        }
+        let (Some(port), Some(pty_path)) = (port, pty_path) else {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(LinkError::Closed(
+                "QEMU did not report a pty for the serial port".into(),
+            ));
+        };
+
+        let (tx, rx) = mpsc::channel();
+        let mut reader = port.try_clone()?;
+        thread::spawn(move || {
+            let mut buf = [0u8; 4096];
+            loop {
+                match reader.read(&mut buf) {
+                    Ok(0) => {
+                        let _ = tx.send(RxEvent::Closed("pty end of file".into()));
+                        break;
+                    }
+                    Ok(n) => {
+                        if tx.send(RxEvent::Bytes(buf[..n].to_vec())).is_err() {
+                            break;
+                        }
+                    }
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                    Err(e) => {
+                        // EIO: the master side (QEMU) closed.
+                        let _ = tx.send(RxEvent::Closed(format!("pty read failed: {e}")));
+                        break;
+                    }
+                }
+            }
+        });
+        Ok(Self {
+            child,
+            port,
+            rx,
+            console,
+            pty_path,
+            closed: None,
+        })
+    }
+
+    /// QEMU's process id (tests kill it to check that the host notices).
+    pub fn qemu_pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// The pty QEMU put UART0 on.
+    pub fn pty_path(&self) -> &Path {
+        &self.pty_path
+    }
+
+    /// QEMU's console output so far (the board's semihosting log and QEMU's messages), last
+    /// few kB.
+    pub fn console(&self) -> String {
+        self.console.lock().map(|c| c.clone()).unwrap_or_default()
+    }
+
+    /// The error for a closed link, remembered so later calls give the same message.
+    fn closed(&mut self, cause: &str) -> LinkError {
+        if self.closed.is_none() {
+            // The pty closes as QEMU exits; give the exit status a moment to be reaped.
+            let deadline = Instant::now() + Duration::from_millis(500);
+            let mut status = self.child.try_wait().ok().flatten();
+            while status.is_none() && Instant::now() < deadline {
+                thread::sleep(Duration::from_millis(10));
+                status = self.child.try_wait().ok().flatten();
+            }
+            let e = closed_message(&mut self.child, status, &self.console, cause);
+            self.closed = Some(e.to_string());
+        }
+        LinkError::Closed(self.closed.clone().unwrap_or_default())
+    }
+}
+
+/// "QEMU (pid N) exited with STATUS during WHAT; console: ...".
+fn closed_message(
+    child: &mut Child,
+    status: Option<ExitStatus>,
+    console: &Mutex<String>,
+    what: &str,
+) -> LinkError {
+    let status = match status {
+        Some(s) => format!("exited with {s}"),
+        None => "is still running".to_string(),
+    };
+    let tail = console.lock().map(|c| c.clone()).unwrap_or_default();
+    let tail = tail.trim();
+    LinkError::Closed(format!(
+        "QEMU (pid {}) {status} ({what}); console output: {}",
+        child.id(),
+        if tail.is_empty() { "(none)" } else { tail }
+    ))
+}
+
+impl Link for PtyLink {
+    fn send(&mut self, bytes: &[u8]) -> Result<(), LinkError> {
+        if let Some(why) = &self.closed {
+            return Err(LinkError::Closed(why.clone()));
+        }
+        if let Some(status) = self.child.try_wait()? {
+            let e = closed_message(&mut self.child, Some(status), &self.console, "send");
+            self.closed = Some(e.to_string());
+            return Err(e);
+        }
+        match self.port.write_all(bytes) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.closed(&format!("pty write failed: {e}"))),
+        }
+    }
+
+    fn recv(&mut self, out: &mut Vec<u8>, timeout: Duration) -> Result<usize, LinkError> {
+        if let Some(why) = &self.closed {
+            return Err(LinkError::Closed(why.clone()));
+        }
+        let deadline = Instant::now() + timeout;
+        let mut n = 0usize;
+        // Wait for the first bytes (or the deadline), checking that QEMU is alive.
+        loop {
+            let wait = deadline.saturating_duration_since(Instant::now());
+            let event = if wait.is_zero() {
+                match self.rx.try_recv() {
+                    Ok(ev) => Some(ev),
+                    Err(mpsc::TryRecvError::Empty) => None,
+                    Err(mpsc::TryRecvError::Disconnected) => {
+                        return Err(self.closed("pty reader stopped"))
+                    }
+                }
+            } else {
+                match self.rx.recv_timeout(wait.min(EXIT_POLL)) {
+                    Ok(ev) => Some(ev),
+                    Err(RecvTimeoutError::Timeout) => {
+                        if let Some(status) = self.child.try_wait()? {
+                            let what = format!("waiting for a reply, exit {status}");
+                            return Err(self.closed(&what));
+                        }
+                        continue;
+                    }
+                    Err(RecvTimeoutError::Disconnected) => {
+                        return Err(self.closed("pty reader stopped"))
+                    }
+                }
+            };
+            match event {
+                Some(RxEvent::Bytes(b)) => {
+                    n += b.len();
+                    out.extend_from_slice(&b);
+                    break;
+                }
+                Some(RxEvent::Closed(why)) => return Err(self.closed(&why)),
+                None => return Ok(0),
+            }
+        }
+        // Collect the rest of the burst (module docs).
+        loop {
+            match self.rx.recv_timeout(IDLE_GAP) {
+                Ok(RxEvent::Bytes(b)) => {
+                    n += b.len();
+                    out.extend_from_slice(&b);
+                }
+                // Deliver what arrived; the closure is reported on the next call.
+                Ok(RxEvent::Closed(why)) => {
+                    let e = self.closed(&why);
+                    self.closed = Some(e.to_string());
+                    break;
+                }
+                Err(_) => break,
+            }
+        }
+        Ok(n)
+    }
+}
+
+impl Drop for PtyLink {
+    fn drop(&mut self) {
+        let deadline = Instant::now() + EXIT_GRACE;
+        while Instant::now() < deadline {
+            match self.child.try_wait() {
+                Ok(Some(_)) | Err(_) => return,
+                Ok(None) => thread::sleep(Duration::from_millis(10)),
+            }
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}

@@ -1,0 +1,249 @@
+//! Monte Carlo over random initial states: the paper's global-stability claim, measured.
+//!
+//! # Design
+//! - Random starts (issue 6): |y0|, |z0| <= 200 m from a long straight leg, any heading,
+//!   pitch within +-30 deg, surge u0 in [0, 2] m/s; a constant 1.5 m/s leg speed for 400 s.
+//! - Run `i` draws its start from ChaCha8 stream `i` of `seed`, so a run replays on its own
+//!   (`runs` and the parallel order do not change it).
+//! - A run converged when |y| and |z| stay below [`CONVERGED_M`] from some time to the end
+//!   (the summary's `time_below_0_5m_s` on both axes); its convergence time is the later one.
+//! - Runs are independent scenarios flown in-process, in parallel with rayon.
+
+use crate::runner::{run_in_process, RunOptions};
+use crate::scenario::{InitialState, Scenario, WaypointConfig};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Convergence band on |y| and |z|, m.
+pub const CONVERGED_M: f64 = 0.5;
+/// Largest initial |y| and |z|, m.
+pub const MAX_OFFSET_M: f64 = 200.0;
+/// Largest initial |pitch|, rad (30 deg).
+pub const MAX_PITCH0_RAD: f64 = std::f64::consts::PI / 6.0;
+/// Largest initial surge speed, m/s.
+pub const MAX_U0_MPS: f64 = 2.0;
+/// Leg speed, m/s.
+pub const LEG_SPEED_MPS: f64 = 1.5;
+/// Run length, s.
+pub const DURATION_S: f64 = 400.0;
+/// Depth of the leg, m (deeper than `MAX_OFFSET_M`, so no start is above the surface).
+pub const LEG_DEPTH_M: f64 = 300.0;
+
+/// One random start, in the leg frame (the leg runs north from the origin at
+/// [`LEG_DEPTH_M`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Start {
+    /// Cross-track error y0 (east of the leg), m.
+    pub y0_m: f64,
+    /// Vertical error z0 (below the leg), m.
+    pub z0_m: f64,
+    /// Heading psi0, rad in (-pi, pi].
+    pub yaw0_rad: f64,
+    /// Pitch theta0, rad.
+    pub pitch0_rad: f64,
+    /// Surge speed u0, m/s.
+    pub u0_mps: f64,
+}
+
+impl Start {
+    /// The start of run `index` of a Monte Carlo with `seed`.
+    pub fn draw(seed: u64, index: u64) -> Self {
+        let mut r = ChaCha8Rng::seed_from_u64(seed);
+        r.set_stream(index);
+        let pi = std::f64::consts::PI;
+        Self {
+            y0_m: r.random_range(-MAX_OFFSET_M..=MAX_OFFSET_M),
+            z0_m: r.random_range(-MAX_OFFSET_M..=MAX_OFFSET_M),
+            yaw0_rad: r.random_range(-pi..pi),
+            pitch0_rad: r.random_range(-MAX_PITCH0_RAD..=MAX_PITCH0_RAD),
+            u0_mps: r.random_range(0.0..=MAX_U0_MPS),
+        }
+    }
+
+    /// The scenario of this start: the case study's vehicle, plant and look-ahead on a
+    /// 20 km leg (never completed in [`DURATION_S`]).
+    pub fn scenario(&self, base: &Scenario) -> Scenario {
+        let mut s = base.clone();
+        s.name = "montecarlo".into();
+        s.duration_s = DURATION_S;
+        s.speed_profile.clear();
+        s.mission.waypoints = vec![
+            WaypointConfig {
+                position_ned_m: [-1000.0, 0.0, LEG_DEPTH_M],
+                speed_mps: LEG_SPEED_MPS,
+            },
+            WaypointConfig {
+                position_ned_m: [20_000.0, 0.0, LEG_DEPTH_M],
+                speed_mps: LEG_SPEED_MPS,
+            },
+        ];
+        s.initial = InitialState {
+            position_ned_m: [0.0, self.y0_m, LEG_DEPTH_M + self.z0_m],
+            attitude_rad: [0.0, self.pitch0_rad, self.yaw0_rad],
+            velocity_body_mps: [self.u0_mps, 0.0, 0.0],
+        };
+        s
+    }
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    /// Run index (its RNG stream).
+    pub index: u64,
+    /// Initial state.
+    pub start: Start,
+    /// |y| and |z| below [`CONVERGED_M`] from some time to the end.
+    pub converged: bool,
+    /// From when, s (the later of the two axes).
+    pub converged_at_s: Option<f64>,
+    /// |y| at the end, m.
+    pub final_abs_y_m: f64,
+    /// |z| at the end, m.
+    pub final_abs_z_m: f64,
+    /// Largest |pitch|, deg.
+    pub max_abs_pitch_deg: f64,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// The run's error, if it aborted.
+    pub error: Option<String>,
+}
+
+/// Totals over all runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Totals {
+    /// Runs.
+    pub runs: u64,
+    /// Converged runs.
+    pub converged: u64,
+    /// converged / runs.
+    pub converged_fraction: f64,
+    /// Runs that aborted with an error.
+    pub errors: u64,
+    /// Mean convergence time of the converged runs, s.
+    pub mean_converged_at_s: f64,
+    /// Latest convergence time of the converged runs, s.
+    pub max_converged_at_s: f64,
+    /// Largest |pitch| over all runs, deg.
+    pub max_abs_pitch_deg: f64,
+    /// Wall time, s.
+    pub wall_s: f64,
+}
+
+/// A Monte Carlo report (`montecarlo.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// Master seed.
+    pub seed: u64,
+    /// Totals.
+    pub totals: Totals,
+    /// Indices of the runs that did not converge.
+    pub failures: Vec<u64>,
+    /// Every run, by index.
+    pub runs: Vec<RunResult>,
+}
+
+/// Flies run `index` of a Monte Carlo with `seed` on `base`'s vehicle.
+pub fn run_one(base: &Scenario, seed: u64, index: u64) -> RunResult {
+    let start = Start::draw(seed, index);
+    let s = start.scenario(base);
+    match run_in_process(&s, &RunOptions::default(), &mut |_| {}) {
+        Ok(out) => {
+            let y = &out.summary.cross_track;
+            let z = &out.summary.vertical_track;
+            let converged_at_s = match (y.time_below_0_5m_s, z.time_below_0_5m_s) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                _ => None,
+            };
+            RunResult {
+                index,
+                start,
+                converged: converged_at_s.is_some(),
+                converged_at_s,
+                final_abs_y_m: y.final_abs_m,
+                final_abs_z_m: z.final_abs_m,
+                max_abs_pitch_deg: out.summary.max_abs_pitch_deg,
+                duration_s: out.summary.duration_s,
+                error: None,
+            }
+        }
+        Err(e) => RunResult {
+            index,
+            start,
+            converged: false,
+            converged_at_s: None,
+            final_abs_y_m: f64::NAN,
+            final_abs_z_m: f64::NAN,
+            max_abs_pitch_deg: f64::NAN,
+            duration_s: 0.0,
+            error: Some(format!("{e:#}")),
+        },
+    }
+}
+
+/// Runs `runs` random starts in parallel; `progress` is called once per finished run.
+pub fn run_many(base: &Scenario, runs: u64, seed: u64, progress: &(dyn Fn() + Sync)) -> Report {
+    let started = std::time::Instant::now();
+    let results: Vec<RunResult> = (0..runs)
+        .into_par_iter()
+        .map(|i| {
+            let r = run_one(base, seed, i);
+            progress();
+            r
+        })
+        .collect();
+    let conv: Vec<f64> = results.iter().filter_map(|r| r.converged_at_s).collect();
+    let converged = conv.len() as u64;
+    let totals = Totals {
+        runs,
+        converged,
+        converged_fraction: if runs > 0 {
+            converged as f64 / runs as f64
+        } else {
+            0.0
+        },
+        errors: results.iter().filter(|r| r.error.is_some()).count() as u64,
+        mean_converged_at_s: if conv.is_empty() {
+            f64::NAN
+        } else {
+            conv.iter().sum::<f64>() / conv.len() as f64
+        },
+        max_converged_at_s: conv.iter().copied().fold(f64::NAN, f64::max),
+        max_abs_pitch_deg: results
+            .iter()
+            .map(|r| r.max_abs_pitch_deg)
+            .fold(f64::NAN, f64::max),
+        wall_s: started.elapsed().as_secs_f64(),
+    };
+    Report {
+        seed,
+        failures: results
+            .iter()
+            .filter(|r| !r.converged)
+            .map(|r| r.index)
+            .collect(),
+        totals,
+        runs: results,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn starts_are_in_range_and_replay_by_index() {
+        for i in 0..500 {
+            let s = Start::draw(9, i);
+            assert!(s.y0_m.abs() <= MAX_OFFSET_M && s.z0_m.abs() <= MAX_OFFSET_M);
+            assert!(s.pitch0_rad.abs() <= MAX_PITCH0_RAD);
+            assert!((0.0..=MAX_U0_MPS).contains(&s.u0_mps));
+            assert!(s.yaw0_rad.abs() <= std::f64::consts::PI);
+            assert_eq!(s, Start::draw(9, i));
+        }
+        assert_ne!(Start::draw(9, 1), Start::draw(9, 2));
+        assert_ne!(Start::draw(9, 1), Start::draw(10, 1));
+    }
+}
