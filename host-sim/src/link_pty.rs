@@ -165,12 +165,8 @@ impl PtyLink {
                 Ok(line) => line,
                 Err(RecvTimeoutError::Timeout) if !wait.is_zero() => {
                     if let Some(status) = child.try_wait()? {
-                        return Err(closed_message(
-                            &mut child,
-                            Some(status),
-                            &console,
-                            "start-up",
-                        ));
+                        let e = closed_message(&mut child, Some(status), &console, "start-up");
+                        return Err(LinkError::Closed(e));
                     }
                     continue;
                 }
@@ -181,7 +177,7 @@ impl PtyLink {
                     let e = closed_message(&mut child, status, &console, &what);
                     let _ = child.kill();
                     let _ = child.wait();
-                    return Err(e);
+                    return Err(LinkError::Closed(e));
                 }
             };
             if let Some(rest) = line.split("char device redirected to ").nth(1) {
@@ -271,31 +267,35 @@ impl PtyLink {
                 thread::sleep(Duration::from_millis(10));
                 status = self.child.try_wait().ok().flatten();
             }
-            let e = closed_message(&mut self.child, status, &self.console, cause);
-            self.closed = Some(e.to_string());
+            self.closed = Some(closed_message(
+                &mut self.child,
+                status,
+                &self.console,
+                cause,
+            ));
         }
         LinkError::Closed(self.closed.clone().unwrap_or_default())
     }
 }
 
-/// "QEMU (pid N) exited with STATUS during WHAT; console: ...".
+/// "QEMU (pid N) exited with STATUS (WHAT); console output: ...".
 fn closed_message(
     child: &mut Child,
     status: Option<ExitStatus>,
     console: &Mutex<String>,
     what: &str,
-) -> LinkError {
+) -> String {
     let status = match status {
         Some(s) => format!("exited with {s}"),
         None => "is still running".to_string(),
     };
     let tail = console.lock().map(|c| c.clone()).unwrap_or_default();
     let tail = tail.trim();
-    LinkError::Closed(format!(
+    format!(
         "QEMU (pid {}) {status} ({what}); console output: {}",
         child.id(),
         if tail.is_empty() { "(none)" } else { tail }
-    ))
+    )
 }
 
 impl Link for PtyLink {
@@ -305,8 +305,8 @@ impl Link for PtyLink {
         }
         if let Some(status) = self.child.try_wait()? {
             let e = closed_message(&mut self.child, Some(status), &self.console, "send");
-            self.closed = Some(e.to_string());
-            return Err(e);
+            self.closed = Some(e.clone());
+            return Err(LinkError::Closed(e));
         }
         match self.port.write_all(bytes) {
             Ok(()) => Ok(()),
@@ -365,8 +365,7 @@ impl Link for PtyLink {
                 }
                 // Deliver what arrived; the closure is reported on the next call.
                 Ok(RxEvent::Closed(why)) => {
-                    let e = self.closed(&why);
-                    self.closed = Some(e.to_string());
+                    let _ = self.closed(&why);
                     break;
                 }
                 Err(_) => break,

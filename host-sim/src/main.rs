@@ -51,19 +51,32 @@ enum Cmd {
         /// Output directory.
         #[arg(long, default_value = "out/montecarlo")]
         out: PathBuf,
+        /// Run length, s (the criterion: 400).
+        #[arg(long, default_value_t = host_sim::montecarlo::DURATION_S)]
+        duration_s: f64,
     },
 }
 
 fn main() -> Result<()> {
     match Cli::parse().cmd {
-        Cmd::Montecarlo { runs, seed, out } => {
+        Cmd::Montecarlo {
+            runs,
+            seed,
+            out,
+            duration_s,
+        } => {
+            anyhow::ensure!(
+                duration_s > 0.0 && duration_s <= 10_000.0,
+                "--duration-s {duration_s} is out of range (0, 10000]"
+            );
             let bar = ProgressBar::new(runs);
             bar.set_style(
                 ProgressStyle::with_template("montecarlo [{bar:40}] {pos}/{len} {elapsed}")
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
             let base = Scenario::case_study()?;
-            let report = host_sim::montecarlo::run_many(&base, runs, seed, &|| bar.inc(1));
+            let report =
+                host_sim::montecarlo::run_many(&base, runs, seed, duration_s, &|| bar.inc(1));
             bar.finish();
             let t = &report.totals;
             println!(

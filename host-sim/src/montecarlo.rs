@@ -26,7 +26,7 @@ pub const MAX_PITCH0_RAD: f64 = std::f64::consts::PI / 6.0;
 pub const MAX_U0_MPS: f64 = 2.0;
 /// Leg speed, m/s.
 pub const LEG_SPEED_MPS: f64 = 1.5;
-/// Run length, s.
+/// Run length of the issue's criterion, s.
 pub const DURATION_S: f64 = 400.0;
 /// Depth of the leg, m (deeper than `MAX_OFFSET_M`, so no start is above the surface).
 pub const LEG_DEPTH_M: f64 = 300.0;
@@ -62,12 +62,12 @@ impl Start {
         }
     }
 
-    /// The scenario of this start: the case study's vehicle, plant and look-ahead on a
-    /// 20 km leg (never completed in [`DURATION_S`]).
-    pub fn scenario(&self, base: &Scenario) -> Scenario {
+    /// The scenario of this start, `duration_s` long: the case study's vehicle, plant and
+    /// look-ahead on a 21 km leg (not completed within 10,000 s).
+    pub fn scenario(&self, base: &Scenario, duration_s: f64) -> Scenario {
         let mut s = base.clone();
         s.name = "montecarlo".into();
-        s.duration_s = DURATION_S;
+        s.duration_s = duration_s;
         s.speed_profile.clear();
         s.mission.waypoints = vec![
             WaypointConfig {
@@ -137,6 +137,8 @@ pub struct Totals {
 pub struct Report {
     /// Master seed.
     pub seed: u64,
+    /// Run length, s.
+    pub duration_s: f64,
     /// Totals.
     pub totals: Totals,
     /// Indices of the runs that did not converge.
@@ -145,10 +147,10 @@ pub struct Report {
     pub runs: Vec<RunResult>,
 }
 
-/// Flies run `index` of a Monte Carlo with `seed` on `base`'s vehicle.
-pub fn run_one(base: &Scenario, seed: u64, index: u64) -> RunResult {
+/// Flies run `index` of a Monte Carlo with `seed` on `base`'s vehicle for `duration_s`.
+pub fn run_one(base: &Scenario, seed: u64, index: u64, duration_s: f64) -> RunResult {
     let start = Start::draw(seed, index);
-    let s = start.scenario(base);
+    let s = start.scenario(base, duration_s);
     match run_in_process(&s, &RunOptions::default(), &mut |_| {}) {
         Ok(out) => {
             let y = &out.summary.cross_track;
@@ -183,13 +185,20 @@ pub fn run_one(base: &Scenario, seed: u64, index: u64) -> RunResult {
     }
 }
 
-/// Runs `runs` random starts in parallel; `progress` is called once per finished run.
-pub fn run_many(base: &Scenario, runs: u64, seed: u64, progress: &(dyn Fn() + Sync)) -> Report {
+/// Runs `runs` random starts of `duration_s` (the issue: [`DURATION_S`]) in parallel;
+/// `progress` is called once per finished run.
+pub fn run_many(
+    base: &Scenario,
+    runs: u64,
+    seed: u64,
+    duration_s: f64,
+    progress: &(dyn Fn() + Sync),
+) -> Report {
     let started = std::time::Instant::now();
     let results: Vec<RunResult> = (0..runs)
         .into_par_iter()
         .map(|i| {
-            let r = run_one(base, seed, i);
+            let r = run_one(base, seed, i, duration_s);
             progress();
             r
         })
@@ -219,6 +228,7 @@ pub fn run_many(base: &Scenario, runs: u64, seed: u64, progress: &(dyn Fn() + Sy
     };
     Report {
         seed,
+        duration_s,
         failures: results
             .iter()
             .filter(|r| !r.converged)

@@ -202,3 +202,65 @@ fn killed_qemu_is_a_clear_error_within_the_timeout() {
         "the error names how QEMU ended: {e}"
     );
 }
+
+#[test]
+#[ignore = "needs qemu-system-arm and `cargo board`; CI: cargo test -p integration-tests --test emulator -- --ignored"]
+fn stalled_link_puts_the_board_into_failsafe_in_board_time() {
+    use host_sim::link::Link;
+    use host_sim::session::Session;
+    use protocol::{Command as Cmd, HostBound, HostDecoder, Mode, ParamUpload, VehicleBound};
+
+    let elf = board_image();
+    let s = Scenario::case_study().unwrap();
+    let mut session = Session::new(PtyLink::spawn(&elf).unwrap(), Duration::from_secs(2), false);
+    session.heartbeat(protocol::HEARTBEAT).unwrap();
+    session
+        .require(|seq| {
+            VehicleBound::Params(ParamUpload {
+                seq,
+                tuning: firmware::DEFAULT_TUNING,
+            })
+        })
+        .unwrap();
+    session
+        .require(|seq| VehicleBound::Mission(s.mission_upload(seq)))
+        .unwrap();
+    session.command(Cmd::Arm).unwrap().unwrap();
+    session.command(Cmd::Start).unwrap().unwrap();
+    let started = Instant::now();
+    // Tracking, and then no sensor frame: the board's own timer must fire the watchdog
+    // (AutopilotConfig::default().stale_timeout_ms = 500 ms of board time).
+    let stale = Duration::from_millis(u64::from(
+        firmware::AutopilotConfig::default().stale_timeout_ms,
+    ));
+    let mut decoder = HostDecoder::new();
+    let mut bytes = Vec::new();
+    let failsafe = loop {
+        assert!(
+            started.elapsed() < stale + Duration::from_secs(2),
+            "no failsafe command within {:?} of a stalled link",
+            stale + Duration::from_secs(2)
+        );
+        bytes.clear();
+        session
+            .link_mut()
+            .recv(&mut bytes, Duration::from_millis(100))
+            .unwrap();
+        let cmd = decoder.feed(&bytes).flatten().find_map(|m| match m {
+            HostBound::Actuator(c) => Some(c),
+            _ => None,
+        });
+        if let Some(c) = cmd {
+            break (c, started.elapsed());
+        }
+    };
+    let (cmd, after) = failsafe;
+    println!("failsafe after {after:?} of stalled link: {cmd:?}");
+    assert_eq!(cmd.mode, Mode::Failsafe);
+    assert_eq!(
+        (cmd.rpm, cmd.dive_rudder_rad, cmd.steering_rudder_rad),
+        (0.0, 0.0, 0.0)
+    );
+    assert!(after >= stale, "watchdog fired after only {after:?}");
+    session.command(Cmd::Shutdown).unwrap().unwrap();
+}

@@ -312,8 +312,8 @@ fn outage_of_2_s_enters_failsafe_then_recovers_and_converges() {
     let z = &out.summary.vertical_track;
     println!("y {y:?}\nz {z:?}");
     assert!(y.final_abs_m < 0.05 && z.final_abs_m < 0.05, "{y:?} {z:?}");
-    // The outage hits mid-approach (y ~ 5 m at 60 s); measured y < 0.5 m from 95.1 s
-    // (78.4 s without it), overshoot 1.37 m; z from 104.4 s (101.4 s).
+    // The outage hits mid-approach; measured y < 0.5 m from 93.3 s (78.4 s without it),
+    // overshoot 1.32 m; z from 101.6 s (101.4 s); u stays above 1.22 m/s.
     assert!(y.time_below_0_5m_s.is_some_and(|t| t <= 100.0), "{y:?}");
     assert!(y.overshoot_m < 1.5, "{y:?}");
     assert!(z.time_below_0_5m_s.is_some_and(|t| t <= 110.0), "{z:?}");
