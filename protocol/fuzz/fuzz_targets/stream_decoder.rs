@@ -36,7 +36,11 @@ fuzz_target!(|data: &[u8]| {
                 let frame = encode_host_bound(&msg, &mut a).expect("a decoded message fits");
                 let again: Vec<_> = HostDecoder::new().feed(frame).collect();
                 assert_eq!(again.len(), 1);
-                let back = again.into_iter().next().unwrap().expect("re-encoded frame decodes");
+                let back = again
+                    .into_iter()
+                    .next()
+                    .unwrap()
+                    .expect("re-encoded frame decodes");
                 let mut b = [0u8; MAX_HOST_BOUND_FRAME];
                 assert_eq!(encode_host_bound(&back, &mut b).unwrap(), frame);
             }
@@ -49,7 +53,11 @@ fuzz_target!(|data: &[u8]| {
                 let frame = encode_vehicle_bound(&msg, &mut a).expect("a decoded message fits");
                 let again: Vec<_> = VehicleDecoder::new().feed(frame).collect();
                 assert_eq!(again.len(), 1);
-                let back = again.into_iter().next().unwrap().expect("re-encoded frame decodes");
+                let back = again
+                    .into_iter()
+                    .next()
+                    .unwrap()
+                    .expect("re-encoded frame decodes");
                 let mut b = [0u8; MAX_VEHICLE_BOUND_FRAME];
                 assert_eq!(encode_vehicle_bound(&back, &mut b).unwrap(), frame);
             }
