@@ -260,7 +260,9 @@ pub fn plot_path(path: &Path, samples: &[Sample], waypoints_ned_m: &[[f64; 3]]) 
             Line::dashed("way-point path", C_BLACK, ne(|w| w[1], |w| w[0])),
         ])
     };
-    let (x_range, y_range) = north_east.fitted_ranges();
+    // Fit both views to where the vehicle went (the way-point line is clipped): a 2 km leg
+    // would otherwise squeeze a 50 m approach into a few pixels.
+    let (x_range, y_range) = north_east.fitted_to_vehicle();
     let (plot_w, plot_h) = plot_area_px(NE_WIDTH_PX, HEIGHT_PX);
     let (x_range, y_range) = equal_aspect(x_range, y_range, plot_w, plot_h);
     north_east.x_range = Some(x_range);
@@ -283,6 +285,10 @@ pub fn plot_path(path: &Path, samples: &[Sample], waypoints_ned_m: &[[f64; 3]]) 
             Line::dashed("way-point path", C_BLACK, ne(|w| w[0], |w| -w[2])),
         ])
     };
+    let mut north_down = north_down;
+    let (x_range, y_range) = north_down.fitted_to_vehicle();
+    north_down.x_range = Some(x_range);
+    north_down.y_range = Some(y_range);
     figure(path, |root| {
         let (left, right) = root.split_horizontally(NE_WIDTH_PX);
         north_east.draw(&left)?;
@@ -401,6 +407,20 @@ impl<'a> Panel<'a> {
             r.start - margin..r.end + margin
         };
         (if self.pad_x { pad(x) } else { x }, pad(y))
+    }
+
+    /// Like [`Panel::fitted_ranges`] but from the first line (the vehicle) and the start
+    /// marker only; falls back to all points when the vehicle line is empty.
+    fn fitted_to_vehicle(&self) -> (Range<f64>, Range<f64>) {
+        let Some(vehicle) = self.lines.first().filter(|l| !l.points.is_empty()) else {
+            return self.fitted_ranges();
+        };
+        let (x, y) = bounds(vehicle.points.iter().chain(&self.start).copied());
+        let pad = |r: Range<f64>| {
+            let margin = (0.05 * (r.end - r.start)).max(1.0);
+            r.start - margin..r.end + margin
+        };
+        (pad(x), pad(y))
     }
 
     /// The legend corner whose legend-sized box covers the least ink (line length, markers)
@@ -549,7 +569,13 @@ impl<'a> Panel<'a> {
         if !self.markers.is_empty() {
             let style = ShapeStyle::from(C_RED).stroke_width(2);
             chart
-                .draw_series(self.markers.iter().map(|&p| Cross::new(p, 7, style)))?
+                .draw_series(
+                    // Markers outside the fitted view are left out, not pinned to the border.
+                    self.markers
+                        .iter()
+                        .filter(|p| x_range.contains(&p.0) && y_range.contains(&p.1))
+                        .map(|&p| Cross::new(p, 7, style)),
+                )?
                 .label("way-points")
                 .legend(move |(x, y)| Cross::new((x + 14, y), 6, style));
         }
