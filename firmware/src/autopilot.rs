@@ -473,11 +473,12 @@ impl Autopilot {
         cmd
     }
 
-    fn rejected(&mut self, seq: u32, rej: Rejection) -> ActuatorCommand {
+    /// A frame failed validation. The cause (`_why`) is not yet reported separately: telemetry
+    /// carries one counter of rejected frames.
+    fn rejected(&mut self, seq: u32, _why: Rejection) -> ActuatorCommand {
         self.rejected_total = self.rejected_total.saturating_add(1);
         self.rejected_in_row = self.rejected_in_row.saturating_add(1);
         self.good_in_row = 0;
-        let _ = rej;
         if self.mode == Mode::Tracking && self.rejected_in_row > self.cfg.invalid_grace_frames {
             self.enter_failsafe(FailsafeReason::InvalidSensor);
         }

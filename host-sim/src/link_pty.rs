@@ -257,6 +257,12 @@ impl PtyLink {
         self.console.lock().map(|c| c.clone()).unwrap_or_default()
     }
 
+    /// A shared handle on the console buffer of [`PtyLink::console`] that outlives the link:
+    /// lines QEMU prints as it exits (after the run that consumed the link) still land in it.
+    pub fn console_handle(&self) -> Arc<Mutex<String>> {
+        self.console.clone()
+    }
+
     /// The error for a closed link, remembered so later calls give the same message.
     fn closed(&mut self, cause: &str) -> LinkError {
         if self.closed.is_none() {

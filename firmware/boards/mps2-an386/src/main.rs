@@ -26,6 +26,7 @@
     clippy::indexing_slicing
 )]
 
+mod stack;
 mod uart;
 
 use core::panic::PanicInfo;
@@ -67,6 +68,9 @@ fn now_ms() -> u32 {
 
 #[entry]
 fn main() -> ! {
+    // First, before anything else uses the stack below main's frame (SysTick is not running
+    // yet): paint it, so Shutdown can report the high-water mark.
+    stack::paint();
     let Some(mut cp) = cortex_m::Peripherals::take() else {
         fail("core peripherals already taken")
     };
@@ -113,6 +117,9 @@ fn main() -> ! {
         if link.autopilot.shutdown_requested() {
             let at = *shutdown_at.get_or_insert(now);
             if now.wrapping_sub(at) >= SHUTDOWN_DRAIN_MS {
+                // Measured before this log line's own formatting runs (it is shallower than
+                // the step path anyway, but the figure should be the loop's).
+                let peak = stack::peak_bytes();
                 let c = link.counters();
                 hprintln!(
                     "mps2-an386: shutdown at {} ms; frames ok {}, crc {}, cobs {}, decode {}, \
@@ -125,6 +132,14 @@ fn main() -> ! {
                     c.overflow_errors,
                     encode_errors
                 );
+                match peak {
+                    Some(n) => hprintln!("{}{}", stack::PEAK_PREFIX, n),
+                    None => hprintln!(
+                        "{}{} (the painted window overflowed: at least this much)",
+                        stack::PEAK_PREFIX,
+                        stack::PAINT_BYTES
+                    ),
+                }
                 debug::exit(debug::EXIT_SUCCESS);
             }
         }
