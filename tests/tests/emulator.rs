@@ -174,11 +174,6 @@ fn emulated_case_study_matches_in_process() {
         "stack_peak_bytes={stack_peak} (budget {stack_budget}, goal {} B)",
         budget("goal_stack_peak_bytes")
     );
-    assert!(
-        stack_peak <= stack_budget,
-        "stack high-water mark {stack_peak} B exceeds the committed budget {stack_budget} B \
-         (firmware/boards/mps2-an386/budget.toml)"
-    );
 
     assert_eq!(emulated.samples.len(), reference.samples.len());
     let sim_s = emulated.samples.last().unwrap().t_s;
@@ -209,6 +204,11 @@ fn emulated_case_study_matches_in_process() {
         worst.0,
         worst.1,
         emulated.samples.len()
+    );
+    assert!(
+        stack_peak <= stack_budget,
+        "stack high-water mark {stack_peak} B exceeds the committed budget {stack_budget} B \
+         (firmware/boards/mps2-an386/budget.toml)"
     );
 }
 

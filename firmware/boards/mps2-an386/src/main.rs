@@ -16,7 +16,10 @@
 //! - **Exit.** Semihosting `SYS_EXIT`: success 100 ms of board time after a Shutdown command
 //!   (so the command's ack leaves the UART and the host reads it before QEMU closes the pty),
 //!   failure on a panic or when the autopilot cannot be built. Log lines go to QEMU's
-//!   semihosting console (its stderr), not to the link.
+//!   semihosting console (its stderr), not to the link, and are built without `core::fmt`
+//!   ([`log`]), which keeps 11-13 KiB of formatting code out of the image (budget.toml).
+//! - **Stack.** Painted at boot and scanned on Shutdown ([`stack`]): the console line
+//!   `stack_peak_bytes=N` is the high-water mark the emulator test checks against budget.toml.
 #![no_std]
 #![no_main]
 #![deny(
@@ -26,6 +29,7 @@
     clippy::indexing_slicing
 )]
 
+mod log;
 mod stack;
 mod uart;
 
@@ -34,12 +38,13 @@ use core::sync::atomic::{AtomicU32, Ordering};
 
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m_semihosting::debug;
 use embedded_io::{Read, ReadReady};
 use firmware::link::FirmwareLink;
 use firmware::model::{ActuationParams, DampingParams, MassParams, VehicleParams};
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 
+use crate::log::Line;
 use crate::uart::{CmsdkUart, UART0_BASE};
 
 include!(concat!(env!("OUT_DIR"), "/vehicle.rs"));
@@ -84,16 +89,17 @@ fn main() -> ! {
     let mut uart = unsafe { CmsdkUart::new(UART0_BASE, SYSCLK_HZ, BAUD) };
     let autopilot = match Autopilot::new(HUGIN_1000, AutopilotConfig::default(), DEFAULT_TUNING) {
         Ok(a) => a,
-        Err(e) => {
-            hprintln!(
-                "mps2-an386: autopilot rejected the vehicle or tuning: {:?}",
-                e
-            );
-            fail("autopilot construction failed")
-        }
+        // No `{:?}` of the error: its Debug form pulls float formatting into the image
+        // (crate::log); build.rs validates the same vehicle on the host, so this is not reached.
+        Err(_) => fail("autopilot rejected the vehicle or tuning"),
     };
     let mut link = FirmwareLink::new(autopilot);
-    hprintln!("{} (boot took {} ms)", READY_LINE, now_ms());
+    Line::new()
+        .str(READY_LINE)
+        .str(" (boot took ")
+        .num(now_ms())
+        .str(" ms)")
+        .print();
 
     let mut rx = [0u8; 64];
     let mut encode_errors = 0u32;
@@ -117,28 +123,33 @@ fn main() -> ! {
         if link.autopilot.shutdown_requested() {
             let at = *shutdown_at.get_or_insert(now);
             if now.wrapping_sub(at) >= SHUTDOWN_DRAIN_MS {
-                // Measured before this log line's own formatting runs (it is shallower than
-                // the step path anyway, but the figure should be the loop's).
+                // Scanned before the log lines below use any stack, so the figure is the
+                // run's: boot, parameter upload (gain synthesis), mission, every step.
                 let peak = stack::peak_bytes();
                 let c = link.counters();
-                hprintln!(
-                    "mps2-an386: shutdown at {} ms; frames ok {}, crc {}, cobs {}, decode {}, \
-                     overflow {}; encode errors {}",
-                    now,
-                    c.frames_ok,
-                    c.crc_errors,
-                    c.cobs_errors,
-                    c.decode_errors,
-                    c.overflow_errors,
-                    encode_errors
-                );
+                Line::new()
+                    .str("mps2-an386: shutdown at ")
+                    .num(now)
+                    .str(" ms; frames ok ")
+                    .num(c.frames_ok)
+                    .str(", crc ")
+                    .num(c.crc_errors)
+                    .str(", cobs ")
+                    .num(c.cobs_errors)
+                    .str(", decode ")
+                    .num(c.decode_errors)
+                    .str(", overflow ")
+                    .num(c.overflow_errors)
+                    .str("; encode errors ")
+                    .num(encode_errors)
+                    .print();
+                let line = Line::new().str(stack::PEAK_PREFIX);
                 match peak {
-                    Some(n) => hprintln!("{}{}", stack::PEAK_PREFIX, n),
-                    None => hprintln!(
-                        "{}{} (the painted window overflowed: at least this much)",
-                        stack::PEAK_PREFIX,
-                        stack::PAINT_BYTES
-                    ),
+                    Some(n) => line.num(u32::try_from(n).unwrap_or(u32::MAX)).print(),
+                    None => line
+                        .num(stack::PAINT_BYTES as u32)
+                        .str(" (the painted window overflowed: at least this much)")
+                        .print(),
                 }
                 debug::exit(debug::EXIT_SUCCESS);
             }
@@ -148,7 +159,7 @@ fn main() -> ! {
 
 /// Logs `why` and ends the emulation with a failure status.
 fn fail(why: &str) -> ! {
-    hprintln!("mps2-an386: {}", why);
+    Line::new().str("mps2-an386: ").str(why).print();
     debug::exit(debug::EXIT_FAILURE);
     // Only reached on hardware without a debugger attached.
     loop {
@@ -157,8 +168,10 @@ fn fail(why: &str) -> ! {
 }
 
 #[panic_handler]
-fn panic(info: &PanicInfo) -> ! {
-    hprintln!("mps2-an386: panic: {}", info);
+fn panic(_info: &PanicInfo) -> ! {
+    // No message: formatting `PanicInfo` pulls core::fmt into the image (crate::log). The
+    // exit status says it failed; a debugger shows where.
+    Line::new().str("mps2-an386: panic").print();
     debug::exit(debug::EXIT_FAILURE);
     loop {
         cortex_m::asm::bkpt();

@@ -4,19 +4,19 @@
 //! cortex-m-rt puts the stack at the top of RAM (`_stack_start`, the initial SP) growing down
 //! to `_stack_end` (the end of `.bss`/`.uninit`). On this board that is ~4 MiB, so only a
 //! window of [`PAINT_BYTES`] below the top is painted (bounded by `_stack_end`): painting and
-//! scanning all of it would cost boot time for nothing, as the budget is a few KiB.
+//! scanning all of it would cost boot time for nothing; the measured peak is ~16 KiB.
 //!
-//! [`paint`] runs first thing in `main`, from main's own SP downwards (everything below SP is
-//! free: nothing has run deeper yet except the reset handler's own frames, which are above
-//! it). It is a leaf with volatile stores, so it neither calls `memset` nor pushes below the
-//! SP it read. [`peak_bytes`] finds the lowest word that no longer holds the pattern; the
-//! peak is the distance from `_stack_start` to it. Exception frames (SysTick, with lazy FP
-//! stacking) land on the same stack and are included.
+//! [`paint`] runs first thing in `main`, from the current SP downwards: only the reset
+//! handler's and main's frames are live, and they are above it. The store loop is inline
+//! assembly that reads SP itself (see [`paint`]). [`peak_bytes`] finds the lowest word that
+//! no longer holds the pattern; the peak is the distance from `_stack_start` to it. Exception
+//! frames (SysTick, with lazy FP stacking) land on the same stack and are included, which is
+//! why the figure varies by a few dozen bytes from run to run.
 //!
-//! A word the program happened to write with the pattern's value would under-report by at
-//! most the words below it that were also untouched, which is the usual caveat of painting.
+//! A deepest word that happened to be written with the pattern's own value under-reports the
+//! peak by a word or so: the usual caveat of stack painting.
 
-use core::ptr::{addr_of, read_volatile, write_volatile};
+use core::ptr::{addr_of, read_volatile};
 
 /// The paint pattern.
 const PATTERN: u32 = 0xDEAD_C0DE;
@@ -40,17 +40,32 @@ fn window() -> (usize, usize) {
     (top, (bottom + 3) & !3)
 }
 
-/// Paints the window from just below the current SP down to its bottom (module docs).
+/// Paints the window from the current SP down to its bottom (module docs).
+///
+/// The loop is assembly: in Rust, the SP read can be scheduled before the function's own
+/// prologue pushes (shrink-wrapping), and the paint then overwrites the saved return address.
+/// Here the SP is read inside the loop's own block, after any prologue, and the block uses
+/// registers only.
 #[inline(never)]
 pub fn paint() {
     let (_, bottom) = window();
-    let sp = cortex_m::register::msp::read() as usize & !3;
-    let mut p = bottom;
-    while p < sp {
-        // SAFETY: [bottom, sp) is RAM reserved for the stack and below the current SP, so no
-        // live data is there; this leaf function stores only through `p`.
-        unsafe { write_volatile(p as *mut u32, PATTERN) };
-        p += 4;
+    // SAFETY: stores only to [bottom, SP), RAM reserved for the stack and below the current
+    // SP, so no live data is there; touches no stack itself (`nostack`).
+    unsafe {
+        core::arch::asm!(
+            "mov {sp}, sp",
+            "bic {sp}, {sp}, #3",
+            "2:",
+            "cmp {p}, {sp}",
+            "bhs 3f",
+            "str {pat}, [{p}], #4",
+            "b 2b",
+            "3:",
+            p = inout(reg) bottom => _,
+            sp = out(reg) _,
+            pat = in(reg) PATTERN,
+            options(nostack),
+        );
     }
 }
 
