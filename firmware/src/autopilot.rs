@@ -539,7 +539,11 @@ impl Autopilot {
             0.2 * self.cfg.loop_period_s,
             2.0 * self.cfg.loop_period_s,
         );
-        self.track(f, dt)
+        // The rudders may move at most what the actuator can in the real time since the last
+        // command, and never more than one loop period's worth: after a held (rejected) frame
+        // the gap is two periods, but the actuator was told to hold during the first one.
+        let slew_dt = (gap_ms / 1000.0).min(self.cfg.loop_period_s);
+        self.track(f, dt, slew_dt)
     }
 
     fn update_path_telemetry(&mut self, f: &SensorFrame) {
@@ -550,7 +554,7 @@ impl Autopilot {
         }
     }
 
-    fn track(&mut self, f: &SensorFrame, dt: f32) -> ActuatorCommand {
+    fn track(&mut self, f: &SensorFrame, dt: f32, slew_dt: f32) -> ActuatorCommand {
         let Some(mission) = self.mission.as_mut() else {
             self.enter_failsafe(FailsafeReason::InvalidSensor);
             return neutral(f.seq, self.mode, 0);
@@ -713,7 +717,7 @@ impl Autopilot {
             &self.limits,
             &st.last_alloc,
             false,
-            dt,
+            slew_dt,
         );
         // Anti-windup: freeze the speed integral while thrust is saturated the way the error
         // pushes, and while the fins have no authority (start-up from rest).

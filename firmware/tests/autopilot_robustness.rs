@@ -1217,3 +1217,67 @@ fn mission_upload_during_failsafe_disarms_instead_of_recovering() {
     }
     assert_eq!(ap.failsafe_reason(), FailsafeReason::None);
 }
+
+/// The rudders never move faster than the actuator can in real time: frames 5 ms apart slew
+/// 5 ms worth (dt is not clamped up for the slew), and after a held (rejected) frame the next
+/// command moves at most one loop period's worth, since the actuator held during the first.
+#[test]
+fn rudder_slew_is_physical_for_fast_frames_and_after_a_held_frame() {
+    let l = limits();
+    let c = cfg();
+    let mut ap = tracking();
+    let frame = |k: u32, time_ms: u32| SensorFrame {
+        seq: k,
+        time_ms,
+        position_ned_m: [100.0 + 0.1 * k as f32, -60.0, 140.0],
+        attitude_rad: [0.0, 0.0, 0.4],
+        velocity_body_mps: [1.2, 0.0, 0.0],
+        rates_body_radps: [0.0, 0.0, 0.0],
+        valid: valid::ALL,
+    };
+    let rudders = |c: &ActuatorCommand| [c.dive_rudder_rad, c.steering_rudder_rad];
+    // Fast frames: 5 ms apart.
+    let mut time_ms = 0;
+    let mut prev = step(&mut ap, &frame(1, 100)).0;
+    time_ms += 100;
+    let mut moved = 0;
+    for k in 2..=200u32 {
+        time_ms += 5;
+        let (cmd, _) = step(&mut ap, &frame(k, time_ms));
+        for (now, before) in rudders(&cmd).into_iter().zip(rudders(&prev)) {
+            assert!(
+                (now - before).abs() <= l.rudder_rate * 0.005 + 1e-6,
+                "{now} vs {before}"
+            );
+            moved += usize::from((now - before).abs() > 0.5 * l.rudder_rate * 0.005);
+        }
+        prev = cmd;
+    }
+    assert!(
+        moved > 50,
+        "the test must actually slew the rudders ({moved} moves)"
+    );
+    // Now at the nominal period, with every third frame rejected (held).
+    let period_ms = (c.loop_period_s * 1000.0) as u32;
+    let mut last_out = prev;
+    let mut checked = 0;
+    for k in 201..=400u32 {
+        time_ms += period_ms;
+        let f = if k % 3 == 0 {
+            spoil(frame(k, time_ms), 0)
+        } else {
+            frame(k, time_ms)
+        };
+        let (cmd, _) = step(&mut ap, &f);
+        assert_eq!(cmd.mode, Mode::Tracking);
+        for (now, before) in rudders(&cmd).into_iter().zip(rudders(&last_out)) {
+            assert!(
+                (now - before).abs() <= l.rudder_rate * c.loop_period_s + 1e-6,
+                "frame {k}: {now} vs {before}"
+            );
+        }
+        checked += usize::from(k % 3 == 1);
+        last_out = cmd;
+    }
+    assert!(checked > 60);
+}
