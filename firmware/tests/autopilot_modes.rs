@@ -567,22 +567,7 @@ fn thirty_three_waypoints_never_reach_the_autopilot() {
     assert_eq!(errors(after), errors(before) + 1, "counted as a bad frame");
 }
 
-/// Byte sink for the link.
-struct Sink<'a>(&'a mut Vec<u8>);
-
-impl embedded_io::ErrorType for Sink<'_> {
-    type Error = core::convert::Infallible;
-}
-
-impl embedded_io::Write for Sink<'_> {
-    fn write(&mut self, buf: &[u8]) -> Result<usize, Self::Error> {
-        self.0.extend_from_slice(buf);
-        Ok(buf.len())
-    }
-    fn flush(&mut self) -> Result<(), Self::Error> {
-        Ok(())
-    }
-}
+use common::Sink;
 
 // ---------------------------------------------------------------- tuning
 

@@ -965,22 +965,7 @@ fn step_output_is_finite_and_within_limits_for_any_input_sequence() {
 
 // ---------------------------------------------------------------- property: the link
 
-/// Byte sink for the link.
-struct Sink<'a>(&'a mut Vec<u8>);
-
-impl embedded_io::ErrorType for Sink<'_> {
-    type Error = core::convert::Infallible;
-}
-
-impl embedded_io::Write for Sink<'_> {
-    fn write(&mut self, buf: &[u8]) -> Result<usize, Self::Error> {
-        self.0.extend_from_slice(buf);
-        Ok(buf.len())
-    }
-    fn flush(&mut self) -> Result<(), Self::Error> {
-        Ok(())
-    }
-}
+use common::Sink;
 
 fn encode(msg: &VehicleBound) -> Vec<u8> {
     let mut buf = [0u8; protocol::MAX_VEHICLE_BOUND_FRAME];

@@ -3,7 +3,7 @@
 //! property of h, and the sliding dynamics' eigenvalues.
 mod common;
 
-use firmware::gains::linalg::{char_poly, poly_from_roots};
+use firmware::gains::linalg::char_poly;
 use firmware::gains::synthesis::{surge_pitch_system, synthesize, yaw_system, SynthesisTuning};
 use firmware::gains::{GainSchedule, SynthesisError};
 use firmware::model::ControlModel;
@@ -199,5 +199,4 @@ fn schedule_interpolates_between_nodes_and_matches_them() {
     let residual = (a1c.transpose() * g.h1).norm() / a1c.norm();
     assert!(residual < 0.05, "relative residual {residual}");
     assert!(s.at(f32::NAN).k1.iter().all(|x| x.is_finite()));
-    let _ = poly_from_roots(&[-1.0f64]);
 }

@@ -13,3 +13,20 @@ pub fn hugin() -> VehicleParams {
     p.validate().expect("vehicle valid");
     p
 }
+
+/// Byte sink for `FirmwareLink` output in tests: appends everything written.
+pub struct Sink<'a>(pub &'a mut Vec<u8>);
+
+impl embedded_io::ErrorType for Sink<'_> {
+    type Error = core::convert::Infallible;
+}
+
+impl embedded_io::Write for Sink<'_> {
+    fn write(&mut self, buf: &[u8]) -> Result<usize, Self::Error> {
+        self.0.extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
