@@ -23,6 +23,8 @@ use crate::gains::{GainSchedule, SynthesisError, SynthesisTuning};
 use crate::guidance::{los_angles, los_rates, IntegralLos, LegSwitch, Mission};
 use crate::math::{clamp, wrap_pi};
 use crate::model::{ControlModel, ParamError, Vec5, VehicleParams};
+pub use crate::navigation::body_to_ned;
+use crate::navigation::{usable_water_velocity, CurrentEstimate};
 use heapless::Vec;
 use libm::{cosf, sinf};
 use protocol::{
@@ -118,6 +120,7 @@ struct LoopState {
     yaw_ref: AngleReference,
     speed_ref: SpeedReference,
     ilos: IntegralLos,
+    current: CurrentEstimate,
     last_alloc: Allocation,
     engaged: bool,
     started: bool,
@@ -564,9 +567,15 @@ impl Autopilot {
             return neutral(f.seq, self.mode, 0);
         }
         let [phi, theta, psi] = f.attitude_rad;
-        let [u, v, w] = f.velocity_body_mps;
         let [_p, q, r] = f.rates_body_radps;
+        // Guidance sees motion over the ground, the dynamics motion through the water
+        // (crate::navigation).
         let vel_ned = body_to_ned(phi, theta, psi, &f.velocity_body_mps);
+        let water = usable_water_velocity(f.water_velocity_body_mps);
+        let [u, v, w] = self
+            .state
+            .current
+            .update(&f.attitude_rad, &f.velocity_body_mps, water, dt);
         let leg = *mission.frame();
         let geo = mission.geometry;
         let leg_speed = mission.leg_speed_mps();
@@ -755,21 +764,4 @@ fn sanitize(mut c: ActuatorCommand, l: &ActuatorLimits) -> ActuatorCommand {
     c.dive_rudder_rad = clamp(c.dive_rudder_rad, -l.rudder_max_rad, l.rudder_max_rad);
     c.steering_rudder_rad = clamp(c.steering_rudder_rad, -l.rudder_max_rad, l.rudder_max_rad);
     c
-}
-
-/// NED velocity from body velocity, Fossen's zyx rotation R(phi, theta, psi).
-pub fn body_to_ned(phi: f32, theta: f32, psi: f32, v: &[f32; 3]) -> [f32; 3] {
-    let (sf, cf) = (sinf(phi), cosf(phi));
-    let (st, ct) = (sinf(theta), cosf(theta));
-    let (sp, cp) = (sinf(psi), cosf(psi));
-    let r = [
-        [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
-        [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
-        [-st, ct * sf, ct * cf],
-    ];
-    [
-        r[0][0] * v[0] + r[0][1] * v[1] + r[0][2] * v[2],
-        r[1][0] * v[0] + r[1][1] * v[1] + r[1][2] * v[2],
-        r[2][0] * v[0] + r[2][1] * v[1] + r[2][2] * v[2],
-    ]
 }

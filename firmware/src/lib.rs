@@ -27,6 +27,7 @@ pub mod guidance;
 pub mod link;
 pub mod math;
 pub mod model;
+pub mod navigation;
 
 pub use autopilot::{Autopilot, AutopilotError, Replies};
 pub use config::{AutopilotConfig, DEFAULT_TUNING};

@@ -152,6 +152,7 @@ fn cruise(k: u32) -> SensorFrame {
             0.35 + 0.1 * (0.2 * t).sin(),
         ],
         velocity_body_mps: [0.4, 0.05, 0.02],
+        water_velocity_body_mps: None,
         rates_body_radps: [0.0, 0.006 * (0.3 * t).cos(), 0.02 * (0.2 * t).cos()],
         valid: valid::ALL,
     }

@@ -119,6 +119,7 @@ fn cruise(k: u32) -> SensorFrame {
             -0.3 + 0.1 * (0.2 * t).sin(),
         ],
         velocity_body_mps: [0.4, -0.04, 0.01],
+        water_velocity_body_mps: None,
         rates_body_radps: [0.0, 0.006 * (0.3 * t).cos(), 0.02 * (0.2 * t).cos()],
         valid: valid::ALL,
     }
@@ -561,6 +562,7 @@ fn rudder_commands_respect_the_slew_rate_for_the_actual_frame_interval() {
                 0.5 * (0.03 * k as f32).sin(),
             ],
             velocity_body_mps: [1.2, 0.0, 0.0],
+            water_velocity_body_mps: None,
             rates_body_radps: [0.0, 0.0, 0.0],
             valid: valid::ALL,
         };
@@ -589,6 +591,52 @@ fn rudder_commands_respect_the_slew_rate_for_the_actual_frame_interval() {
     }
     // The limit was reached, so the check above was binding.
     assert!(at_limit.iter().all(|&n| n >= 20), "{at_limit:?}");
+}
+
+// ---------------------------------------------------------------- water track
+
+/// A frame 20 m starboard of the leg, heading 0.3 rad off it, at 1.2 m/s over ground.
+fn water_frame(k: u32, water: Option<[f32; 3]>) -> SensorFrame {
+    SensorFrame {
+        seq: k,
+        time_ms: 100 * k,
+        position_ned_m: [100.0 + 0.12 * k as f32, 20.0, 100.0],
+        attitude_rad: [0.0, 0.0, 0.3],
+        velocity_body_mps: [1.2, 0.1, 0.0],
+        water_velocity_body_mps: water,
+        rates_body_radps: [0.0, 0.0, 0.0],
+        valid: valid::ALL,
+    }
+}
+
+#[test]
+fn an_unusable_water_track_is_ignored_like_a_missing_one() {
+    // NaN, infinite or out-of-range water-track values change nothing against frames without
+    // a water track: the same commands, bit for bit, and the frame is not rejected.
+    let run = |water: Option<[f32; 3]>| {
+        let mut ap = tracking();
+        (1..=200u32)
+            .map(|k| step(&mut ap, &water_frame(k, water)).0)
+            .collect::<Vec<_>>()
+    };
+    let none = run(None);
+    assert!(none
+        .iter()
+        .all(|c| c.mode == Mode::Tracking && c.status & status::INPUT_REJECTED == 0));
+    for bad in [
+        [f32::NAN, 0.0, 0.0],
+        [1.0, f32::INFINITY, 0.0],
+        [1.0, 0.0, f32::NEG_INFINITY],
+        [1.0, 10.5, 0.0],
+        [-1e30, 0.0, 0.0],
+    ] {
+        assert_eq!(run(Some(bad)), none, "{bad:?}");
+    }
+    // A usable water track that differs from the over-ground velocity (a current) does change
+    // the commands: the field reaches the controller.
+    assert_ne!(run(Some([1.1, -0.1, 0.0])), none);
+    // And one equal to the over-ground velocity (no current) gives the frames' old meaning.
+    assert_eq!(run(Some([1.2, 0.1, 0.0])), none);
 }
 
 // ---------------------------------------------------------------- property: step()
@@ -741,6 +789,14 @@ fn frame_of(seq: u32, time_ms: u32, x: &[f32; 12], flags: u8) -> SensorFrame {
         position_ned_m: [x[0], x[1], x[2]],
         attitude_rad: [x[3], x[4], x[5]],
         velocity_body_mps: [x[6], x[7], x[8]],
+        // Every kind of water track, by sequence number: none, plausible (a small current),
+        // non-finite and out of range (both must be ignored, crate::navigation).
+        water_velocity_body_mps: match seq % 4 {
+            0 => None,
+            1 => Some([x[6] - 0.1, x[7] + 0.15, x[8]]),
+            2 => Some([f32::NAN, x[7], f32::INFINITY]),
+            _ => Some([x[6], 50.0, x[8]]),
+        },
         rates_body_radps: [x[9], x[10], x[11]],
         valid: flags,
     }
@@ -1217,6 +1273,7 @@ fn rudder_slew_is_physical_for_fast_frames_and_after_a_held_frame() {
         position_ned_m: [100.0 + 0.1 * k as f32, -60.0, 140.0],
         attitude_rad: [0.0, 0.0, 0.4],
         velocity_body_mps: [1.2, 0.0, 0.0],
+        water_velocity_body_mps: None,
         rates_body_radps: [0.0, 0.0, 0.0],
         valid: valid::ALL,
     };

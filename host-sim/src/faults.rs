@@ -675,6 +675,7 @@ mod tests {
                 position_ned_m: [k as f32; 3],
                 attitude_rad: [0.0; 3],
                 velocity_body_mps: [1.0; 3],
+                water_velocity_body_mps: None,
                 rates_body_radps: [0.0; 3],
                 valid: protocol::valid::ALL,
             };

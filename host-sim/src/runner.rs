@@ -187,7 +187,7 @@ pub fn run<L: Link>(
         }
         session.link_mut().board_time(time_ms(t))?;
         let seq = u32::try_from(k + 1).context("sequence number overflow")?;
-        let mut frame = sensors.measure(seq, t, plant.state());
+        let mut frame = sensors.measure(seq, t, plant.state(), &plant.current_ned());
         sensor_faults.apply(&mut frame);
         let (cmd, tel) = match session.exchange(&frame) {
             Ok(r) => r,

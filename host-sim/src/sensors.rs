@@ -3,7 +3,10 @@
 //!
 //! # Design
 //! - Channels: position (NED, m), attitude (roll, pitch, yaw, rad), velocity (body u, v, w
-//!   over ground, m/s, what a DVL bottom-lock gives) and rates (body p, q, r, rad/s).
+//!   over ground, m/s, what a DVL bottom-lock gives), rates (body p, q, r, rad/s) and the
+//!   water-track velocity (body u, v, w relative to the water, `nu - R^T v_c` with the current
+//!   at the sample time, what a DVL water track gives). `water_track = false` leaves the
+//!   frame's water-track field `None` (a navigation system without it).
 //! - Latency `k` (control periods): the frame sent at step j carries the true value of step
 //!   j - k (the first sample until k samples exist) and the current `time_ms`, as a delayed
 //!   sensor that the autopilot cannot detect. Noise and bias are added to the delayed value.
@@ -16,13 +19,15 @@
 
 use std::collections::VecDeque;
 
+use nalgebra::Vector3;
 use protocol::{valid, SensorFrame};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::environment::standard_normal;
-use crate::plant::kinematics::wrap_angle;
+use crate::plant::dynamics::relative_velocity;
+use crate::plant::kinematics::{wrap_angle, EulerTrig};
 use crate::plant::State;
 
 /// Largest accepted latency, control periods.
@@ -48,7 +53,7 @@ pub struct ChannelConfig {
 /// position = { noise_std = [0.5, 0.5, 0.1], latency_periods = 2 }
 /// attitude = { bias = [0.0, 0.005, 0.0] }
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorConfig {
     /// RNG seed (ChaCha8).
@@ -61,6 +66,24 @@ pub struct SensorConfig {
     pub velocity: ChannelConfig,
     /// Body rates (p, q, r), rad/s.
     pub rates: ChannelConfig,
+    /// Body velocity through the water (u, v, w), m/s.
+    pub water_velocity: ChannelConfig,
+    /// Whether the frames carry the water-track velocity (default true).
+    pub water_track: bool,
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            position: ChannelConfig::default(),
+            attitude: ChannelConfig::default(),
+            velocity: ChannelConfig::default(),
+            rates: ChannelConfig::default(),
+            water_velocity: ChannelConfig::default(),
+            water_track: true,
+        }
+    }
 }
 
 /// A sensor configuration value is invalid.
@@ -79,25 +102,26 @@ pub enum SensorError {
     },
 }
 
-const CHANNELS: [&str; 4] = ["position", "attitude", "velocity", "rates"];
+const CHANNELS: [&str; 5] = [
+    "position",
+    "attitude",
+    "velocity",
+    "rates",
+    "water_velocity",
+];
 
 /// The sensor model's state: RNG streams and the latency histories.
 #[derive(Debug, Clone)]
 pub struct SensorModel {
     config: SensorConfig,
-    rngs: [ChaCha8Rng; 4],
-    history: [VecDeque<[f64; 3]>; 4],
+    rngs: [ChaCha8Rng; 5],
+    history: [VecDeque<[f64; 3]>; 5],
 }
 
 impl SensorModel {
     /// Validates `config` and seeds the RNG streams.
     pub fn new(config: &SensorConfig) -> Result<Self, SensorError> {
-        let channels = [
-            config.position,
-            config.attitude,
-            config.velocity,
-            config.rates,
-        ];
+        let channels = config.channels();
         for (name, ch) in CHANNELS.iter().zip(&channels) {
             let err = |field: &'static str, value: f64, expected: &'static str| {
                 Err(SensorError::OutOfRange {
@@ -129,7 +153,7 @@ impl SensorModel {
         };
         Ok(Self {
             config: *config,
-            rngs: [rng(0), rng(1), rng(2), rng(3)],
+            rngs: [rng(0), rng(1), rng(2), rng(3), rng(4)],
             history: Default::default(),
         })
     }
@@ -149,16 +173,17 @@ impl SensorModel {
     }
 
     /// Builds the frame for control step `seq` at simulated time `time_s` from the plant
-    /// state (call once per control period, in order).
-    pub fn measure(&mut self, seq: u32, time_s: f64, state: &State) -> SensorFrame {
-        let truth = truth_channels(state);
-        let cfgs = [
-            self.config.position,
-            self.config.attitude,
-            self.config.velocity,
-            self.config.rates,
-        ];
-        let mut out = [[0.0f64; 3]; 4];
+    /// state and the current at that time, NED m/s (call once per control period, in order).
+    pub fn measure(
+        &mut self,
+        seq: u32,
+        time_s: f64,
+        state: &State,
+        current_ned_mps: &Vector3<f64>,
+    ) -> SensorFrame {
+        let truth = truth_channels(state, current_ned_mps);
+        let cfgs = self.config.channels();
+        let mut out = [[0.0f64; 3]; 5];
         for (i, cfg) in cfgs.iter().enumerate() {
             let hist = &mut self.history[i];
             let keep = cfg.latency_periods as usize + 1;
@@ -180,7 +205,19 @@ impl SensorModel {
         for a in &mut out[1] {
             *a = wrap_angle(*a);
         }
-        frame(seq, time_s, &out)
+        frame(seq, time_s, &out, self.config.water_track)
+    }
+}
+
+impl SensorConfig {
+    fn channels(&self) -> [ChannelConfig; 5] {
+        [
+            self.position,
+            self.attitude,
+            self.velocity,
+            self.rates,
+            self.water_velocity,
+        ]
     }
 }
 
@@ -201,19 +238,28 @@ fn field_names(channel: &str) -> (&'static str, &'static str, &'static str) {
             "velocity.bias",
             "velocity.latency_periods",
         ),
-        _ => ("rates.noise_std", "rates.bias", "rates.latency_periods"),
+        "rates" => ("rates.noise_std", "rates.bias", "rates.latency_periods"),
+        _ => (
+            "water_velocity.noise_std",
+            "water_velocity.bias",
+            "water_velocity.latency_periods",
+        ),
     }
 }
 
-/// True channel values `[position, attitude, velocity, rates]` of a state.
-fn truth_channels(s: &State) -> [[f64; 3]; 4] {
+/// True channel values `[position, attitude, velocity, rates, water velocity]` of a state
+/// under the current `current_ned_mps`.
+fn truth_channels(s: &State, current_ned_mps: &Vector3<f64>) -> [[f64; 3]; 5] {
     let e = &s.eta;
     let n = &s.nu;
+    let rot = EulerTrig::from_eta(e).rotation();
+    let nr = relative_velocity(&rot, n, current_ned_mps);
     [
         [e[0], e[1], e[2]],
         [e[3], e[4], e[5]],
         [n[0], n[1], n[2]],
         [n[3], n[4], n[5]],
+        [nr[0], nr[1], nr[2]],
     ]
 }
 
@@ -236,25 +282,32 @@ pub fn time_ms(time_s: f64) -> u32 {
     }
 }
 
-fn frame(seq: u32, time_s: f64, ch: &[[f64; 3]; 4]) -> SensorFrame {
+fn frame(seq: u32, time_s: f64, ch: &[[f64; 3]; 5], water_track: bool) -> SensorFrame {
     SensorFrame {
         seq,
         time_ms: time_ms(time_s),
         position_ned_m: to_f32(&ch[0]),
         attitude_rad: to_f32(&ch[1]),
         velocity_body_mps: to_f32(&ch[2]),
+        water_velocity_body_mps: water_track.then(|| to_f32(&ch[4])),
         rates_body_radps: to_f32(&ch[3]),
         valid: valid::ALL,
     }
 }
 
-/// The ideal frame of a state (no errors; attitude wrapped to (-pi, pi]).
-pub fn ideal_frame(seq: u32, time_s: f64, state: &State) -> SensorFrame {
-    let mut ch = truth_channels(state);
+/// The ideal frame of a state under the current `current_ned_mps` (no errors; attitude
+/// wrapped to (-pi, pi]; with the water track).
+pub fn ideal_frame(
+    seq: u32,
+    time_s: f64,
+    state: &State,
+    current_ned_mps: &Vector3<f64>,
+) -> SensorFrame {
+    let mut ch = truth_channels(state, current_ned_mps);
     for a in &mut ch[1] {
         *a = wrap_angle(*a);
     }
-    frame(seq, time_s, &ch)
+    frame(seq, time_s, &ch, true)
 }
 
 #[cfg(test)]
@@ -271,13 +324,13 @@ mod tests {
     #[test]
     fn ideal_frame_copies_the_state_and_wraps_yaw() {
         let s = state(2.0); // yaw 3.4 rad > pi
-        let f = ideal_frame(7, 12.3456, &s);
+        let f = ideal_frame(7, 12.3456, &s, &Vector3::zeros());
         assert_eq!((f.seq, f.time_ms, f.valid), (7, 12346, valid::ALL));
         assert_eq!(f.position_ned_m, [12.0, -5.0, 30.0]);
         assert!((f64::from(f.attitude_rad[2]) - (3.4 - std::f64::consts::TAU)).abs() < 1e-6);
         assert_eq!(f.velocity_body_mps, [1.5, 0.1, -0.05]);
         let mut ideal = SensorModel::ideal();
-        assert_eq!(ideal.measure(7, 12.3456, &s), f);
+        assert_eq!(ideal.measure(7, 12.3456, &s, &Vector3::zeros()), f);
     }
 
     #[test]
@@ -292,7 +345,12 @@ mod tests {
         };
         let mut m = SensorModel::new(&cfg).unwrap();
         for k in 0..10 {
-            let f = m.measure(k, f64::from(k) * 0.1, &state(f64::from(k)));
+            let f = m.measure(
+                k,
+                f64::from(k) * 0.1,
+                &state(f64::from(k)),
+                &Vector3::zeros(),
+            );
             let src = f64::from(k.saturating_sub(3));
             assert_eq!(f64::from(f.position_ned_m[0]), 10.0 + src + 1.0);
             assert_eq!(f.position_ned_m[2], 29.5);
@@ -316,7 +374,7 @@ mod tests {
         let run = |cfg: &SensorConfig| {
             let mut m = SensorModel::new(cfg).unwrap();
             (0..20_000)
-                .map(|k| m.measure(k, 0.0, &s))
+                .map(|k| m.measure(k, 0.0, &s, &Vector3::zeros()))
                 .collect::<Vec<_>>()
         };
         let a = run(&cfg);

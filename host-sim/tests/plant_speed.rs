@@ -41,7 +41,7 @@ fn simulate_150_s_at_10_hz_with_default_substeps() {
         plant.set_actuator_position(ActuatorPosition::default());
         let mut sensors = SensorModel::ideal();
         for k in 0..1500u32 {
-            let f = sensors.measure(k, plant.time_s(), plant.state());
+            let f = sensors.measure(k, plant.time_s(), plant.state(), &plant.current_ned());
             // A crude stand-in for the autopilot: fixed RPM, rudders from the frame.
             let demand = ActuatorDemand {
                 rpm: 120.0,

@@ -36,8 +36,14 @@ pub struct SensorFrame {
     pub position_ned_m: [f32; 3],
     /// Euler angles (roll phi, pitch theta, yaw psi) in radians, zyx convention, NED to body.
     pub attitude_rad: [f32; 3],
-    /// Body-frame velocity (u surge, v sway, w heave) in m/s relative to the ground.
+    /// Body-frame velocity (u surge, v sway, w heave) in m/s relative to the ground (INS or
+    /// DVL bottom track): what the guidance's track-error rates are computed from.
     pub velocity_body_mps: [f32; 3],
+    /// Body-frame velocity (u, v, w) in m/s relative to the water (DVL water track), when the
+    /// navigation system has it: what the control model's dynamics are written in (Fossen
+    /// (2011) section 8.3). `None` when unavailable; the autopilot then subtracts its last
+    /// current estimate from the over-ground velocity.
+    pub water_velocity_body_mps: Option<[f32; 3]>,
     /// Body-frame angular rates (p roll, q pitch, r yaw) in rad/s.
     pub rates_body_radps: [f32; 3],
     /// Validity flags, see [`valid`].

@@ -52,7 +52,8 @@ const fn max(a: usize, b: usize) -> usize {
     }
 }
 
-const SENSOR_FRAME: usize = U32 + U32 + 12 * F32 + U8;
+// The `Option` tag (one byte, `01` for `Some`) before the water-track velocity.
+const SENSOR_FRAME: usize = U32 + U32 + 12 * F32 + (TAG + 3 * F32) + U8;
 const WAYPOINT: usize = 4 * F32;
 const MISSION_UPLOAD: usize = U32 + 3 * F32 + varint_len(MAX_WAYPOINTS) + MAX_WAYPOINTS * WAYPOINT;
 const CONTROLLER_TUNING: usize = 12 * F32;

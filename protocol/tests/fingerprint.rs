@@ -9,7 +9,7 @@ use protocol::*;
 /// Pinned value. If this fails, the wire schema changed: update SPEC.md (section 8 and the
 /// heartbeat examples), this constant, and tell every peer; bump `PROTOCOL_VERSION` too if
 /// the meaning of existing fields changed.
-const PINNED_FINGERPRINT: u32 = 0x4f71_0b31;
+const PINNED_FINGERPRINT: u32 = 0xa4bf_0592;
 
 #[test]
 fn fingerprint_is_pinned() {
@@ -30,6 +30,7 @@ struct SensorMirror {
     position_ned_m: [f32; 3],
     attitude_rad: [f32; 3],
     velocity_body_mps: [f32; 3],
+    water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
 }
@@ -41,6 +42,7 @@ struct SensorSwapped {
     position_ned_m: [f32; 3],
     attitude_rad: [f32; 3],
     velocity_body_mps: [f32; 3],
+    water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
 }
@@ -52,6 +54,7 @@ struct SensorExtraField {
     position_ned_m: [f32; 3],
     attitude_rad: [f32; 3],
     velocity_body_mps: [f32; 3],
+    water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
     depth_m: f32,
@@ -64,6 +67,7 @@ struct SensorNarrowSeq {
     position_ned_m: [f32; 3],
     attitude_rad: [f32; 3],
     velocity_body_mps: [f32; 3],
+    water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
 }
@@ -75,6 +79,7 @@ struct SensorShortArray {
     position_ned_m: [f32; 2],
     attitude_rad: [f32; 3],
     velocity_body_mps: [f32; 3],
+    water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
 }
@@ -86,6 +91,7 @@ struct SensorRenamed {
     position_ned_m: [f32; 3],
     attitude_rad: [f32; 3],
     velocity_body_mps: [f32; 3],
+    water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     flags: u8,
 }

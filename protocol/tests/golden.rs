@@ -127,6 +127,6 @@ fn typical_sizes_quoted_in_spec() {
             .map(|(_, m)| m.frame().len())
             .unwrap()
     };
-    assert_eq!(len("sensor"), 61);
+    assert_eq!(len("sensor"), 74);
     assert_eq!(len("actuator"), 23);
 }

@@ -85,7 +85,7 @@ fn direction_maxima_are_the_largest_kind() {
 #[test]
 fn maxima_quoted_in_spec() {
     let table = [
-        (MAX_SENSOR_FRAME, 66),
+        (MAX_SENSOR_FRAME, 79),
         (MAX_MISSION_FRAME, 539),
         (MAX_PARAMS_FRAME, 60),
         (MAX_COMMAND_FRAME, 17),
@@ -113,18 +113,26 @@ fn with_varint_len(len: u32) -> u32 {
     }
 }
 
-/// SPEC.md: sensor frame = 56 + v(seq) + v(time_ms) bytes, so <= 64 iff v(seq) + v(time_ms) <= 8.
+/// SPEC.md: sensor frame = 69 + v(seq) + v(time_ms) bytes with the water-track velocity, 57 +
+/// v(seq) + v(time_ms) without it.
 #[test]
 fn sensor_frame_size_formula() {
-    for a in 1..=5 {
-        for b in 1..=5 {
-            let mut s = sensor_example();
-            s.seq = with_varint_len(a);
-            s.time_ms = with_varint_len(b);
-            assert_eq!(varint_len(s.seq as usize), a as usize);
-            assert_eq!(varint_len(s.time_ms as usize), b as usize);
-            let len = Msg::V(VehicleBound::Sensor(s)).frame().len();
-            assert_eq!(len, 56 + (a + b) as usize, "v(seq) = {a}, v(time_ms) = {b}");
+    for (water, base) in [(Some([1.5, -0.1, 0.02]), 69), (None, 57)] {
+        for a in 1..=5 {
+            for b in 1..=5 {
+                let mut s = sensor_example();
+                s.water_velocity_body_mps = water;
+                s.seq = with_varint_len(a);
+                s.time_ms = with_varint_len(b);
+                assert_eq!(varint_len(s.seq as usize), a as usize);
+                assert_eq!(varint_len(s.time_ms as usize), b as usize);
+                let len = Msg::V(VehicleBound::Sensor(s)).frame().len();
+                assert_eq!(
+                    len,
+                    base + (a + b) as usize,
+                    "{water:?}, v(seq) = {a}, v(time_ms) = {b}"
+                );
+            }
         }
     }
 }

@@ -144,7 +144,7 @@ fn intact_frame_with_invalid_payload_is_a_decode_error() {
 #[test]
 fn trailing_bytes_after_the_message_are_a_decode_error() {
     // A sender with an extra field at the end: the CRC is good, the layout is not ours.
-    let mut payload = Vec::from(&[0u8; 64][..]);
+    let mut payload = Vec::from(&[0u8; MAX_SENSOR_PAYLOAD][..]);
     let n = postcard::to_slice(&sensor(1), &mut payload).unwrap().len();
     payload.truncate(n);
     payload.push(0x2a);

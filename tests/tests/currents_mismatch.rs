@@ -1,16 +1,11 @@
 //! A current across the track (plain and integral LOS) and a plant whose damping and fin
 //! coefficients are 30 % off the firmware's model (issue 6).
 //!
-//! **Currents fail today** (both tests ignored with the measured values): the firmware feeds
-//! the DVL's over-ground body velocity into the yaw sliding surface (`v`, desired 0) and the
-//! speed-scheduled model as if it were water-relative. Under a current these differ by the
-//! current, so the controller turns the wrong way: a 0.05 m/s cross current gives y = -14 m
-//! (up-current; theory +0.67 m), 0.1 m/s gives -80 m, 0.2 m/s drifts away (-370 m at
-//! 300-400 s, still growing); a 0.2 m/s along-track current oscillates between -34 and
-//! +12 m. Zero current: |y| < 1e-10 m. With the sensor frames' velocity made
-//! water-relative (what a DVL water track gives; [`WaterTrack`] below) the loop handles the
-//! current: plain LOS settles steadily at +4.01 m (theory 2.69 m, 49 % more), integral LOS
-//! at 0.037 m mean (max 0.065 m) over 300-400 s.
+//! The sensor frames carry the over-ground body velocity (guidance) and the DVL water-track
+//! velocity (dynamics); the firmware estimates the current from the two and bridges
+//! water-track outages with the estimate (`firmware::navigation`). Before that split the
+//! over-ground velocity fed the yaw sliding surface and a 0.2 m/s cross current drove the
+//! vehicle 370 m off the track.
 //!
 //! Longer runs: `host-sim run host-sim/scenarios/current-cross-track.toml` and
 //! `host-sim run host-sim/scenarios/current-cross-track-ilos.toml`.
@@ -24,31 +19,22 @@ use integration_tests::run_captured;
 use protocol::{encode_vehicle_bound, VehicleBound, VehicleDecoder, MAX_VEHICLE_BOUND_FRAME};
 use std::time::Duration;
 
-/// Rewrites each sensor frame's body velocity from over ground to through the water,
-/// `v_r = v - R^T v_c` (Fossen (2011) section 8.3), as a DVL water track would measure it.
-struct WaterTrack {
+/// Removes the water-track velocity from every sensor frame from `from_seq` on: the DVL
+/// loses its water track (or the navigation system never had one, `from_seq` = 0).
+struct WaterTrackLoss {
     inner: InProcessLink,
     decoder: VehicleDecoder,
-    current_ned_mps: [f32; 3],
+    from_seq: u32,
 }
 
-impl Link for WaterTrack {
+impl Link for WaterTrackLoss {
     fn send(&mut self, bytes: &[u8]) -> Result<(), LinkError> {
         let mut out = Vec::new();
         for m in self.decoder.feed(bytes).flatten() {
             let mut m = m;
             if let VehicleBound::Sensor(f) = &mut m {
-                let [phi, theta, psi] = f.attitude_rad;
-                // Columns of R(phi, theta, psi) are the body axes in NED: (R^T v_c)_i = col_i . v_c.
-                let e = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-                for (i, axis) in e.iter().enumerate() {
-                    let col = firmware::autopilot::body_to_ned(phi, theta, psi, axis);
-                    let vc: f32 = col
-                        .iter()
-                        .zip(&self.current_ned_mps)
-                        .map(|(a, b)| a * b)
-                        .sum();
-                    f.velocity_body_mps[i] -= vc;
+                if f.seq >= self.from_seq {
+                    f.water_velocity_body_mps = None;
                 }
             }
             let mut buf = [0u8; MAX_VEHICLE_BOUND_FRAME];
@@ -64,18 +50,25 @@ impl Link for WaterTrack {
     }
 }
 
-fn run_water_track(name: &str) -> RunOutput {
+fn run_water_track_loss(name: &str, from_seq: u32) -> RunOutput {
     let s = Scenario::load(scenarios_dir().join(name)).expect("shipped scenario loads");
-    let link = WaterTrack {
+    let link = WaterTrackLoss {
         inner: in_process_link(&s).unwrap(),
         decoder: VehicleDecoder::new(),
-        current_ned_mps: s.current.velocity_ned_mps.map(|x| x as f32),
+        from_seq,
     };
     let opts = RunOptions {
         capture: false,
         timeout: Duration::ZERO,
     };
     run(&s, link, &opts, &mut |_| {}).expect("runs")
+}
+
+/// Plain-LOS steady offset under a cross current `vc` at surge speed `u` through the water
+/// (Borhaug, Pavlov & Pettersen 2008): the vehicle crabs by `asin(vc / u)`, which the LOS
+/// angle `atan(y / Delta)` must supply.
+fn plain_los_theory(delta: f64, vc: f64, u: f64) -> f64 {
+    delta * (vc / u).asin().tan()
 }
 
 fn run_file(name: &str) -> RunOutput {
@@ -93,28 +86,25 @@ fn mean_y(out: &RunOutput, from_s: f64) -> f64 {
 }
 
 #[test]
-#[ignore = "firmware: measured mean y -370 m over 300-400 s and drifting (theory +2.69 m); \
-            over-ground DVL velocity used as water-relative in the yaw loop, see module docs"]
 fn plain_los_settles_at_the_theoretical_offset_under_a_cross_current() {
     let out = run_file("current-cross-track.toml");
-    let (delta, vc, u) = (20.0f64, 0.2f64, 1.5f64);
-    let theory = delta * (vc / u).asin().tan();
+    let theory = plain_los_theory(20.0, 0.2, 1.5);
     let y_ss = mean_y(&out, 300.0);
     let spread = window(&out, 300.0)
         .map(|x| (x.cross_track_m - y_ss).abs())
         .fold(0.0, f64::max);
-    println!("plain LOS: y_ss {y_ss:.4} m (theory {theory:.4} m), spread {spread:.4} m");
+    println!("plain LOS: y_ss {y_ss:.4} m (theory {theory:.4} m), spread {spread:.2e} m");
+    // Measured: 2.6907 m (theory 2.6907 m), spread 4e-7 m. The issue asks for 10 %; the
+    // figure is within 1 %, held at 2 % here.
     // The current pushes east (+y); the vehicle settles down-current.
     assert!(
-        ((y_ss - theory) / theory).abs() < 0.10,
+        ((y_ss - theory) / theory).abs() < 0.02,
         "y_ss {y_ss} m vs theory {theory} m"
     );
-    assert!(spread < 0.05, "not steady: {spread} m");
+    assert!(spread < 0.01, "not steady: {spread} m");
 }
 
 #[test]
-#[ignore = "firmware: measured mean y -370 m over 300-400 s (gain 0.2; the integral is reset \
-            outside the 15 m corridor); same cause as the plain-LOS case"]
 fn integral_los_removes_the_cross_current_offset_with_bounded_overshoot() {
     let out = run_file("current-cross-track-ilos.toml");
     let y_ss = mean_y(&out, 300.0);
@@ -123,8 +113,9 @@ fn integral_los_removes_the_cross_current_offset_with_bounded_overshoot() {
         .fold(0.0, f64::max);
     let s = &out.summary.cross_track;
     println!("integral LOS: mean y {y_ss:.4} m, max |y| after 300 s {worst:.4} m, {s:?}");
+    // Measured: max |y| 0.0015 m after 300 s, overshoot 0.017 m (start 10 m off the track).
     assert!(worst < 0.05, "max |y| after 300 s {worst} m");
-    assert!(s.overshoot_m < 2.0, "overshoot {} m", s.overshoot_m);
+    assert!(s.overshoot_m < 0.5, "overshoot {} m", s.overshoot_m);
 }
 
 #[test]
@@ -150,26 +141,18 @@ fn case_study_converges_with_damping_and_fins_30_percent_off() {
 }
 
 #[test]
-fn with_water_relative_velocity_the_loop_handles_the_cross_current() {
-    // The diagnosis of the ignored tests above: the same scenarios, velocity through water.
-    let theory = 20.0 * (0.2f64 / 1.5).asin().tan();
-    let plain = run_water_track("current-cross-track.toml");
-    let y_ss = mean_y(&plain, 300.0);
-    let spread = window(&plain, 300.0)
-        .map(|x| (x.cross_track_m - y_ss).abs())
-        .fold(0.0, f64::max);
-    println!(
-        "water track, plain LOS: y_ss {y_ss:.4} m (theory {theory:.4} m), spread {spread:.2e}"
-    );
-    // Steady, on the down-current side, within 1.6x the theory (measured 4.01 m).
-    assert!(spread < 0.01, "not steady: {spread} m");
-    assert!(y_ss > theory && y_ss < 1.6 * theory, "y_ss {y_ss} m");
-    let ilos = run_water_track("current-cross-track-ilos.toml");
-    let worst = window(&ilos, 300.0)
-        .map(|x| x.cross_track_m.abs())
-        .fold(0.0, f64::max);
-    let s = &ilos.summary.cross_track;
-    println!("water track, integral LOS: max |y| after 300 s {worst:.4} m, {s:?}");
-    assert!(worst < 0.1 && s.final_abs_m < 0.05, "{s:?}");
-    assert!(s.overshoot_m < 0.5, "{s:?}");
+fn a_lost_water_track_is_bridged_by_the_current_estimate() {
+    // Water track until t = 200 s (seq 2000 at 10 Hz), then over-ground velocity only: the
+    // firmware subtracts its held current estimate, so the plain-LOS offset stays.
+    let theory = plain_los_theory(20.0, 0.2, 1.5);
+    let out = run_water_track_loss("current-cross-track.toml", 2000);
+    let y_ss = mean_y(&out, 300.0);
+    println!("water track lost at 200 s: y_ss {y_ss:.4} m (theory {theory:.4} m)");
+    assert!(((y_ss - theory) / theory).abs() < 0.05, "y_ss {y_ss} m");
+    // Control: never a water track, so no estimate: the dynamics see the current as motion
+    // through the water and the vehicle is pushed far off (measured: -370 m and drifting).
+    let blind = run_water_track_loss("current-cross-track.toml", 0);
+    let y_blind = mean_y(&blind, 300.0);
+    println!("no water track at all: y {y_blind:.1} m");
+    assert!(y_blind.abs() > 10.0 * theory, "y {y_blind} m");
 }

@@ -74,6 +74,7 @@ pub fn sensor_example() -> SensorFrame {
         position_ned_m: [120.5, -35.25, 12.0],
         attitude_rad: [0.01, -0.05, 1.2],
         velocity_body_mps: [1.8, 0.05, -0.02],
+        water_velocity_body_mps: Some([1.75, -0.15, -0.02]),
         rates_body_radps: [0.001, -0.002, 0.01],
         valid: valid::ALL,
     }
@@ -206,6 +207,7 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
             position_ned_m: [f; 3],
             attitude_rad: [f; 3],
             velocity_body_mps: [f; 3],
+            water_velocity_body_mps: Some([f; 3]),
             rates_body_radps: [f; 3],
             valid: u8::MAX,
         })),
@@ -290,15 +292,17 @@ pub fn any_sensor() -> impl Strategy<Value = SensorFrame> {
         f3(),
         f3(),
         f3(),
+        proptest::option::of(f3()),
         f3(),
         any::<u8>(),
     )
-        .prop_map(|(seq, time_ms, p, a, v, r, valid)| SensorFrame {
+        .prop_map(|(seq, time_ms, p, a, v, vw, r, valid)| SensorFrame {
             seq,
             time_ms,
             position_ned_m: p,
             attitude_rad: a,
             velocity_body_mps: v,
+            water_velocity_body_mps: vw,
             rates_body_radps: r,
             valid,
         })
