@@ -54,6 +54,9 @@ enum Cmd {
         /// Run length, s (the criterion: 400).
         #[arg(long, default_value_t = host_sim::montecarlo::DURATION_S)]
         duration_s: f64,
+        /// Leg speed, m/s (default: HUGIN 1000's nominal 4 kn).
+        #[arg(long, default_value_t = host_sim::montecarlo::LEG_SPEED_MPS)]
+        speed_mps: f64,
     },
 }
 
@@ -64,10 +67,15 @@ fn main() -> Result<()> {
             seed,
             out,
             duration_s,
+            speed_mps,
         } => {
             anyhow::ensure!(
                 duration_s > 0.0 && duration_s <= 10_000.0,
                 "--duration-s {duration_s} is out of range (0, 10000]"
+            );
+            anyhow::ensure!(
+                speed_mps > 0.0 && speed_mps <= 3.0,
+                "--speed-mps {speed_mps} is out of range (0, 3] (the gain schedule's span)"
             );
             let bar = ProgressBar::new(runs);
             bar.set_style(
@@ -76,7 +84,9 @@ fn main() -> Result<()> {
             );
             let base = Scenario::case_study()?;
             let report =
-                host_sim::montecarlo::run_many(&base, runs, seed, duration_s, &|| bar.inc(1));
+                host_sim::montecarlo::run_many(&base, runs, seed, duration_s, speed_mps, &|| {
+                    bar.inc(1)
+                });
             bar.finish();
             let t = &report.totals;
             println!(
