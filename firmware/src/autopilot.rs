@@ -270,6 +270,12 @@ impl Autopilot {
         &self.telemetry
     }
 
+    /// The actuator command last emitted (a step's answer, or the neutral command of a
+    /// failsafe or a mode change): what the actuators should be driving now.
+    pub fn last_command(&self) -> &ActuatorCommand {
+        &self.last_cmd
+    }
+
     /// Updates the receiver's link counters reported in telemetry.
     pub fn set_link_counters(&mut self, c: LinkCounters) {
         self.link = c;

@@ -27,6 +27,7 @@ pub mod guidance;
 pub mod link;
 pub mod math;
 pub mod model;
+pub mod pwm;
 
 pub use autopilot::{Autopilot, AutopilotError, Replies};
 pub use config::{AutopilotConfig, DEFAULT_TUNING};

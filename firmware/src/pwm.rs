@@ -1,0 +1,678 @@
+//! Servo-PWM outputs: an [`ActuatorCommand`] as three 50 Hz servo pulses (dive-rudder servo
+//! δ_D, steering-rudder servo δ_S, thruster ESC), written through embedded-hal's
+//! [`SetDutyCycle`], so a board crate only wires timer channels to pins.
+//!
+//! # Design
+//! Calibration (standard RC servo PWM, [`ChannelCalibration::standard`]): period
+//! [`SERVO_PERIOD_US`] = 20 000 µs (50 Hz), pulse 1000-2000 µs, 1500 µs neutral.
+//! - **Rudders.** Deflection δ (rad, the command's sign convention) maps linearly from
+//!   `0 → neutral_us` to `+full_scale → max_us` and `-full_scale → min_us`, each side on its
+//!   own slope, so an asymmetric pulse range still puts zero deflection at neutral. The full
+//!   scale is the vehicle's deflection limit `rudder_max_rad` (20°): the autopilot's whole
+//!   travel uses the servo's whole pulse range, and the servo linkage must be set so that the
+//!   range's ends are ±20° at the fin. Beyond ±full scale the pulse saturates at the end.
+//! - **Thruster.** Propeller speed (RPM) maps the same way with full scale `rpm_max`
+//!   (230 RPM): `-rpm_max → min_us`, `0 → neutral_us` (stopped), `+rpm_max → max_us`. The
+//!   allocation may reverse the propeller (`control::allocation`), so the ESC must be a
+//!   reversible one (e.g. 1100-1900 µs with 1500 µs stop: set the range accordingly). A linear
+//!   pulse-to-RPM law is an open-loop approximation: an ESC without speed governing needs its
+//!   throttle curve calibrated against measured RPM.
+//! - **Safe by construction.** A NaN or infinite command, a mode other than
+//!   [`Mode::Tracking`], or a calibration that [`PwmCalibration::validate`] would reject all
+//!   give the neutral pulse: the autopilot's Idle, Armed, Complete and Failsafe outputs are
+//!   neutral by contract (propeller stopped, rudders neutral), and the output stage enforces
+//!   that contract rather than trusting it. Every `f32` has a defined pulse; finite inputs map
+//!   monotonically (non-decreasing, or non-increasing for a [`reversed`] channel).
+//! - **Duty.** [`duty`] = round(pulse × max_duty / period): the timer's resolution is the
+//!   HAL's business; a 1 MHz timer tick with a 20 000-count period makes the duty the pulse in
+//!   µs.
+//!
+//! [`reversed`]: ChannelCalibration::reversed
+
+use embedded_hal::pwm::{Error as _, ErrorKind, SetDutyCycle};
+use protocol::{ActuatorCommand, Mode};
+
+use crate::model::ActuationParams;
+
+/// Servo PWM frame period, µs (50 Hz).
+pub const SERVO_PERIOD_US: u16 = 20_000;
+/// Servo PWM frame rate, Hz (1 / [`SERVO_PERIOD_US`]).
+pub const SERVO_RATE_HZ: u32 = 50;
+/// Standard servo pulse at one end of the travel, µs.
+pub const STANDARD_MIN_US: u16 = 1000;
+/// Standard servo neutral pulse, µs.
+pub const STANDARD_NEUTRAL_US: u16 = 1500;
+/// Standard servo pulse at the other end of the travel, µs.
+pub const STANDARD_MAX_US: u16 = 2000;
+
+/// One of the three outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Channel {
+    /// Dive rudder (stern plane) servo, δ_D.
+    DiveRudder,
+    /// Steering rudder servo, δ_S.
+    SteeringRudder,
+    /// Thruster ESC.
+    Thruster,
+}
+
+/// Calibration of one servo-PWM output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelCalibration {
+    /// Command at the ends of the pulse range (rad for a rudder, RPM for the thruster); > 0
+    /// and finite. Commands beyond ± this saturate.
+    pub full_scale: f32,
+    /// Pulse for `-full_scale` (or `+full_scale` when reversed), µs; default 1000.
+    pub min_us: u16,
+    /// Pulse for a zero command, µs; `min_us <= neutral_us <= max_us`; default 1500.
+    pub neutral_us: u16,
+    /// Pulse for `+full_scale` (or `-full_scale` when reversed), µs; `< period`; default 2000.
+    pub max_us: u16,
+    /// Positive commands shorten the pulse (a servo mounted mirrored); default false.
+    pub reversed: bool,
+}
+
+impl ChannelCalibration {
+    /// 1000-2000 µs, 1500 µs neutral, not reversed, `full_scale` at the ends.
+    pub const fn standard(full_scale: f32) -> Self {
+        Self {
+            full_scale,
+            min_us: STANDARD_MIN_US,
+            neutral_us: STANDARD_NEUTRAL_US,
+            max_us: STANDARD_MAX_US,
+            reversed: false,
+        }
+    }
+
+    fn check(&self, channel: Channel, period_us: u16) -> Result<(), CalibrationError> {
+        if !(self.full_scale.is_finite() && self.full_scale > 0.0) {
+            return Err(CalibrationError::FullScale {
+                channel,
+                value: self.full_scale,
+            });
+        }
+        if !(self.min_us <= self.neutral_us && self.neutral_us <= self.max_us) {
+            return Err(CalibrationError::PulseOrder { channel });
+        }
+        if self.max_us >= period_us {
+            return Err(CalibrationError::PulseBeyondPeriod {
+                channel,
+                max_us: self.max_us,
+            });
+        }
+        Ok(())
+    }
+
+    fn is_valid(&self) -> bool {
+        // The period bound is the whole calibration's; only the channel's own checks here.
+        self.check(Channel::Thruster, u16::MAX).is_ok()
+    }
+
+    /// Pulse width for `value`, µs (module docs): linear on each side of neutral, saturated at
+    /// the range's ends, neutral for NaN, ±inf or an invalid calibration.
+    pub fn pulse_us(&self, value: f32) -> u16 {
+        if !value.is_finite() || !self.is_valid() {
+            return self.neutral_us;
+        }
+        // value and full_scale are finite, full_scale > 0: the ratio is not NaN (it may
+        // overflow to ±inf for a tiny full scale, which the clamp saturates).
+        let x = (value / self.full_scale).clamp(-1.0, 1.0);
+        let x = if self.reversed { -x } else { x };
+        let neutral = f32::from(self.neutral_us);
+        let us = if x >= 0.0 {
+            neutral + x * (f32::from(self.max_us) - neutral)
+        } else {
+            neutral + x * (neutral - f32::from(self.min_us))
+        };
+        round_to_u16(us).clamp(self.min_us, self.max_us)
+    }
+}
+
+/// Calibration of the three outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PwmCalibration {
+    /// PWM frame period, µs (> every channel's `max_us`); default [`SERVO_PERIOD_US`].
+    pub period_us: u16,
+    /// Dive rudder servo; full scale in rad.
+    pub dive_rudder: ChannelCalibration,
+    /// Steering rudder servo; full scale in rad.
+    pub steering_rudder: ChannelCalibration,
+    /// Thruster ESC; full scale in RPM.
+    pub thruster: ChannelCalibration,
+}
+
+/// A calibration value that failed [`PwmCalibration::validate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CalibrationError {
+    /// The period is zero.
+    Period,
+    /// A channel's full scale is not finite and positive.
+    FullScale {
+        /// The channel.
+        channel: Channel,
+        /// Its full scale.
+        value: f32,
+    },
+    /// A channel's pulses are not ordered `min_us <= neutral_us <= max_us`.
+    PulseOrder {
+        /// The channel.
+        channel: Channel,
+    },
+    /// A channel's longest pulse does not fit in the period.
+    PulseBeyondPeriod {
+        /// The channel.
+        channel: Channel,
+        /// Its longest pulse, µs.
+        max_us: u16,
+    },
+}
+
+/// Pulse widths of the three outputs, µs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Pulses {
+    /// Dive rudder servo pulse, µs.
+    pub dive_rudder_us: u16,
+    /// Steering rudder servo pulse, µs.
+    pub steering_rudder_us: u16,
+    /// Thruster ESC pulse, µs.
+    pub thruster_us: u16,
+}
+
+impl PwmCalibration {
+    /// Standard 1000-2000 µs servos and ESC at 50 Hz, full scale at the vehicle's limits:
+    /// `rudder_max_rad` for both rudders, `rpm_max` for the thruster (the limits the
+    /// autopilot saturates its commands to).
+    pub fn standard(actuation: &ActuationParams) -> Self {
+        Self {
+            period_us: SERVO_PERIOD_US,
+            dive_rudder: ChannelCalibration::standard(actuation.rudder_max_rad),
+            steering_rudder: ChannelCalibration::standard(actuation.rudder_max_rad),
+            thruster: ChannelCalibration::standard(actuation.rpm_max),
+        }
+    }
+
+    /// Checks the period and every channel; the first failure is reported.
+    pub fn validate(&self) -> Result<(), CalibrationError> {
+        if self.period_us == 0 {
+            return Err(CalibrationError::Period);
+        }
+        self.dive_rudder
+            .check(Channel::DiveRudder, self.period_us)?;
+        self.steering_rudder
+            .check(Channel::SteeringRudder, self.period_us)?;
+        self.thruster.check(Channel::Thruster, self.period_us)
+    }
+
+    /// Every output at its neutral pulse.
+    pub fn neutral(&self) -> Pulses {
+        Pulses {
+            dive_rudder_us: self.dive_rudder.neutral_us,
+            steering_rudder_us: self.steering_rudder.neutral_us,
+            thruster_us: self.thruster.neutral_us,
+        }
+    }
+
+    /// The pulses for `cmd` (module docs): mapped in [`Mode::Tracking`], neutral in every
+    /// other mode.
+    pub fn pulses(&self, cmd: &ActuatorCommand) -> Pulses {
+        match cmd.mode {
+            Mode::Tracking => Pulses {
+                dive_rudder_us: self.dive_rudder.pulse_us(cmd.dive_rudder_rad),
+                steering_rudder_us: self.steering_rudder.pulse_us(cmd.steering_rudder_rad),
+                thruster_us: self.thruster.pulse_us(cmd.rpm),
+            },
+            Mode::Idle | Mode::Armed | Mode::Complete | Mode::Failsafe => self.neutral(),
+        }
+    }
+}
+
+/// Duty cycle for a `pulse_us` pulse in a `period_us` frame on a channel whose full duty is
+/// `max_duty`: round(pulse × max_duty / period), at most `max_duty`; 0 for a zero period.
+pub fn duty(pulse_us: u16, period_us: u16, max_duty: u16) -> u16 {
+    let num = u32::from(pulse_us) * u32::from(max_duty) + u32::from(period_us / 2);
+    let d = num.checked_div(u32::from(period_us)).unwrap_or(0);
+    u16::try_from(d).unwrap_or(max_duty).min(max_duty)
+}
+
+/// Rounds to the nearest integer (halves away from zero) and saturates into `u16`; NaN gives 0.
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+fn round_to_u16(x: f32) -> u16 {
+    // `as` from a float saturates at the integer type's bounds and maps NaN to 0 (Rust
+    // reference, "numeric cast"): it cannot wrap, which is what the lints guard against.
+    libm::roundf(x) as u16
+}
+
+/// A channel write that failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OutputError {
+    /// The first channel that failed.
+    pub channel: Channel,
+    /// The HAL's error kind.
+    pub kind: ErrorKind,
+}
+
+/// The three servo-PWM outputs, each any embedded-hal [`SetDutyCycle`] channel.
+#[derive(Debug)]
+pub struct ServoOutputs<D, S, T> {
+    dive_rudder: D,
+    steering_rudder: S,
+    thruster: T,
+    calibration: PwmCalibration,
+    pulses: Pulses,
+}
+
+impl<D: SetDutyCycle, S: SetDutyCycle, T: SetDutyCycle> ServoOutputs<D, S, T> {
+    /// Validates the calibration, then sets every output neutral. On a calibration error
+    /// nothing is written. The channels must already be running at the calibration's period.
+    pub fn new(
+        dive_rudder: D,
+        steering_rudder: S,
+        thruster: T,
+        calibration: PwmCalibration,
+    ) -> Result<(Self, Result<(), OutputError>), CalibrationError> {
+        calibration.validate()?;
+        let mut out = Self {
+            dive_rudder,
+            steering_rudder,
+            thruster,
+            calibration,
+            pulses: calibration.neutral(),
+        };
+        let written = out.write(calibration.neutral());
+        Ok((out, written))
+    }
+
+    /// The calibration.
+    pub fn calibration(&self) -> &PwmCalibration {
+        &self.calibration
+    }
+
+    /// The pulses last written.
+    pub fn pulses(&self) -> Pulses {
+        self.pulses
+    }
+
+    /// Drives the outputs for `cmd` ([`PwmCalibration::pulses`]); returns the pulses.
+    pub fn apply(&mut self, cmd: &ActuatorCommand) -> Result<Pulses, OutputError> {
+        let p = self.calibration.pulses(cmd);
+        self.write(p).map(|()| p)
+    }
+
+    /// Every output neutral.
+    pub fn set_neutral(&mut self) -> Result<(), OutputError> {
+        self.write(self.calibration.neutral())
+    }
+
+    /// Writes all three channels, even after one fails; reports the first failure.
+    pub fn write(&mut self, p: Pulses) -> Result<(), OutputError> {
+        let period = self.calibration.period_us;
+        let d = set(&mut self.dive_rudder, p.dive_rudder_us, period)
+            .map_err(|kind| (Channel::DiveRudder, kind));
+        let s = set(&mut self.steering_rudder, p.steering_rudder_us, period)
+            .map_err(|kind| (Channel::SteeringRudder, kind));
+        let t = set(&mut self.thruster, p.thruster_us, period)
+            .map_err(|kind| (Channel::Thruster, kind));
+        self.pulses = p;
+        d.and(s)
+            .and(t)
+            .map_err(|(channel, kind)| OutputError { channel, kind })
+    }
+}
+
+fn set<C: SetDutyCycle>(ch: &mut C, pulse_us: u16, period_us: u16) -> Result<(), ErrorKind> {
+    let d = duty(pulse_us, period_us, ch.max_duty_cycle());
+    ch.set_duty_cycle(d).map_err(|e| e.kind())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const DEG: f32 = core::f32::consts::PI / 180.0;
+
+    fn hugin() -> PwmCalibration {
+        // HUGIN's limits (host-sim/vehicles/hugin-1000.toml): 20 deg, 230 RPM.
+        PwmCalibration {
+            period_us: 20_000,
+            dive_rudder: ChannelCalibration::standard(20.0 * DEG),
+            steering_rudder: ChannelCalibration::standard(20.0 * DEG),
+            thruster: ChannelCalibration::standard(230.0),
+        }
+    }
+
+    fn tracking(rpm: f32, dive: f32, steer: f32) -> ActuatorCommand {
+        ActuatorCommand {
+            seq: 7,
+            rpm,
+            dive_rudder_rad: dive,
+            steering_rudder_rad: steer,
+            mode: Mode::Tracking,
+            status: 0,
+        }
+    }
+
+    #[test]
+    fn endpoints_neutral_and_hand_computed_points() {
+        let c = hugin();
+        let r = c.dive_rudder;
+        assert_eq!(r.pulse_us(0.0), 1500);
+        assert_eq!(r.pulse_us(-0.0), 1500);
+        assert_eq!(r.pulse_us(20.0 * DEG), 2000);
+        assert_eq!(r.pulse_us(-20.0 * DEG), 1000);
+        // 10/20 of the 500 µs half range: 1500 + 250.
+        assert_eq!(r.pulse_us(10.0 * DEG), 1750);
+        // -5/20 × 500 = -125.
+        assert_eq!(r.pulse_us(-5.0 * DEG), 1375);
+        // 1 deg: 500/20 = 25 µs per degree.
+        assert_eq!(r.pulse_us(1.0 * DEG), 1525);
+        let t = c.thruster;
+        assert_eq!(t.pulse_us(230.0), 2000);
+        assert_eq!(t.pulse_us(-230.0), 1000);
+        // 115/230 × 500 = 250; 46/230 × 500 = 100; -23/230 × 500 = -50.
+        assert_eq!(t.pulse_us(115.0), 1750);
+        assert_eq!(t.pulse_us(46.0), 1600);
+        assert_eq!(t.pulse_us(-23.0), 1450);
+        // 1/230 × 500 = 2.17 µs rounds to 2; 0.5 RPM is 1.087 µs, rounds to 1.
+        assert_eq!(t.pulse_us(1.0), 1502);
+        assert_eq!(t.pulse_us(0.5), 1501);
+    }
+
+    #[test]
+    fn asymmetric_range_keeps_zero_at_neutral() {
+        // A reversible thruster ESC with 1100-1900 µs and a 1520 µs stop point.
+        let t = ChannelCalibration {
+            full_scale: 200.0,
+            min_us: 1100,
+            neutral_us: 1520,
+            max_us: 1900,
+            reversed: false,
+        };
+        assert_eq!(t.pulse_us(0.0), 1520);
+        assert_eq!(t.pulse_us(200.0), 1900);
+        assert_eq!(t.pulse_us(-200.0), 1100);
+        // +50/200 of 380 = 95; -50/200 of 420 = -105.
+        assert_eq!(t.pulse_us(50.0), 1615);
+        assert_eq!(t.pulse_us(-50.0), 1415);
+    }
+
+    #[test]
+    fn reversed_channel_mirrors_about_neutral() {
+        let mut r = ChannelCalibration::standard(20.0 * DEG);
+        r.reversed = true;
+        assert_eq!(r.pulse_us(20.0 * DEG), 1000);
+        assert_eq!(r.pulse_us(-20.0 * DEG), 2000);
+        assert_eq!(r.pulse_us(10.0 * DEG), 1250);
+        assert_eq!(r.pulse_us(0.0), 1500);
+    }
+
+    #[test]
+    fn saturation_and_non_finite() {
+        let t = hugin().thruster;
+        assert_eq!(t.pulse_us(231.0), 2000);
+        assert_eq!(t.pulse_us(1e9), 2000);
+        assert_eq!(t.pulse_us(f32::MAX), 2000);
+        assert_eq!(t.pulse_us(f32::MIN), 1000);
+        assert_eq!(t.pulse_us(-500.0), 1000);
+        assert_eq!(t.pulse_us(f32::NAN), 1500);
+        assert_eq!(t.pulse_us(-f32::NAN), 1500);
+        assert_eq!(t.pulse_us(f32::INFINITY), 1500);
+        assert_eq!(t.pulse_us(f32::NEG_INFINITY), 1500);
+        // A tiny full scale: value / full_scale overflows to inf, which must saturate.
+        let tiny = ChannelCalibration::standard(1e-38);
+        assert_eq!(tiny.pulse_us(1e38), 2000);
+        assert_eq!(tiny.pulse_us(-1e38), 1000);
+    }
+
+    #[test]
+    fn invalid_calibration_gives_neutral_and_is_rejected() {
+        for fs in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+            let c = ChannelCalibration::standard(fs);
+            assert_eq!(c.pulse_us(1.0), 1500, "full scale {fs}");
+            assert_eq!(c.pulse_us(-1e6), 1500, "full scale {fs}");
+        }
+        let mut bad = ChannelCalibration::standard(1.0);
+        bad.neutral_us = 2100;
+        assert_eq!(bad.pulse_us(1.0), 2100);
+        let mut cal = hugin();
+        cal.steering_rudder = bad;
+        assert_eq!(
+            cal.validate(),
+            Err(CalibrationError::PulseOrder {
+                channel: Channel::SteeringRudder
+            })
+        );
+        let mut cal = hugin();
+        cal.thruster.full_scale = -3.0;
+        assert_eq!(
+            cal.validate(),
+            Err(CalibrationError::FullScale {
+                channel: Channel::Thruster,
+                value: -3.0
+            })
+        );
+        let mut cal = hugin();
+        cal.period_us = 2000;
+        assert_eq!(
+            cal.validate(),
+            Err(CalibrationError::PulseBeyondPeriod {
+                channel: Channel::DiveRudder,
+                max_us: 2000
+            })
+        );
+        cal.period_us = 0;
+        assert_eq!(cal.validate(), Err(CalibrationError::Period));
+        assert_eq!(hugin().validate(), Ok(()));
+    }
+
+    #[test]
+    fn standard_calibration_from_vehicle_limits() {
+        let a = ActuationParams {
+            fin_lift_per_u2: 1.0,
+            x_fin_m: -1.0,
+            fin_scale: 1.0,
+            thrust_per_rpm2: 1e-3,
+            propeller_time_constant_s: 1.0,
+            rpm_max: 230.0,
+            rudder_max_rad: 20.0 * DEG,
+            rudder_rate_max_radps: 0.17,
+        };
+        assert_eq!(PwmCalibration::standard(&a), hugin());
+    }
+
+    #[test]
+    fn only_tracking_moves_the_outputs() {
+        let c = hugin();
+        let cmd = tracking(115.0, -10.0 * DEG, 5.0 * DEG);
+        assert_eq!(
+            c.pulses(&cmd),
+            Pulses {
+                dive_rudder_us: 1250,
+                steering_rudder_us: 1625,
+                thruster_us: 1750
+            }
+        );
+        for mode in [Mode::Idle, Mode::Armed, Mode::Complete, Mode::Failsafe] {
+            let p = c.pulses(&ActuatorCommand { mode, ..cmd });
+            assert_eq!(p, c.neutral(), "{mode:?}");
+        }
+    }
+
+    #[test]
+    fn duty_hand_computed() {
+        // 1 MHz tick, 20 000-count period: duty = pulse in µs.
+        assert_eq!(duty(1500, 20_000, 20_000), 1500);
+        assert_eq!(duty(1000, 20_000, 20_000), 1000);
+        // 16-bit full scale: 1500 × 65535 / 20000 = 4915.125; 2000 × ... = 6553.5 rounds up.
+        assert_eq!(duty(1500, 20_000, 65_535), 4915);
+        assert_eq!(duty(2000, 20_000, 65_535), 6554);
+        // 1000 counts: 1.5 ms / 20 ms = 7.5 % → 75.
+        assert_eq!(duty(1500, 20_000, 1000), 75);
+        // Pulse longer than the period: full duty; zero period: off.
+        assert_eq!(duty(30_000, 20_000, 1000), 1000);
+        assert_eq!(duty(1500, 0, 1000), 0);
+        assert_eq!(duty(u16::MAX, 1, u16::MAX), u16::MAX);
+    }
+
+    /// A [`SetDutyCycle`] test double: records the last duty, optionally fails.
+    #[derive(Debug)]
+    struct FakePwm {
+        max: u16,
+        duty: Option<u16>,
+        writes: u32,
+        fail: bool,
+    }
+
+    impl FakePwm {
+        fn new(max: u16) -> Self {
+            Self {
+                max,
+                duty: None,
+                writes: 0,
+                fail: false,
+            }
+        }
+    }
+
+    #[derive(Debug)]
+    struct FakeError;
+
+    impl embedded_hal::pwm::Error for FakeError {
+        fn kind(&self) -> ErrorKind {
+            ErrorKind::Other
+        }
+    }
+
+    impl embedded_hal::pwm::ErrorType for FakePwm {
+        type Error = FakeError;
+    }
+
+    impl SetDutyCycle for FakePwm {
+        fn max_duty_cycle(&self) -> u16 {
+            self.max
+        }
+        fn set_duty_cycle(&mut self, duty: u16) -> Result<(), FakeError> {
+            self.writes += 1;
+            if self.fail {
+                return Err(FakeError);
+            }
+            assert!(duty <= self.max);
+            self.duty = Some(duty);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn driver_is_neutral_at_construction_and_follows_commands() {
+        // Three resolutions: 1 MHz tick (duty = µs), 16-bit, and a coarse 1000-count timer.
+        let (mut out, written) = ServoOutputs::new(
+            FakePwm::new(20_000),
+            FakePwm::new(65_535),
+            FakePwm::new(1000),
+            hugin(),
+        )
+        .expect("valid calibration");
+        assert_eq!(written, Ok(()));
+        assert_eq!(out.dive_rudder.duty, Some(1500));
+        assert_eq!(out.steering_rudder.duty, Some(4915));
+        assert_eq!(out.thruster.duty, Some(75));
+
+        let p = out
+            .apply(&tracking(230.0, 20.0 * DEG, -20.0 * DEG))
+            .expect("writes");
+        assert_eq!(p, out.pulses());
+        assert_eq!(out.dive_rudder.duty, Some(2000));
+        // 1000 × 65535 / 20000 = 3276.75.
+        assert_eq!(out.steering_rudder.duty, Some(3277));
+        // 2000 / 20000 × 1000.
+        assert_eq!(out.thruster.duty, Some(100));
+
+        out.apply(&ActuatorCommand {
+            mode: Mode::Failsafe,
+            ..tracking(230.0, 0.2, 0.2)
+        })
+        .expect("writes");
+        assert_eq!(out.dive_rudder.duty, Some(1500));
+        assert_eq!(out.thruster.duty, Some(75));
+    }
+
+    #[test]
+    fn driver_rejects_bad_calibration_without_writing() {
+        let mut cal = hugin();
+        cal.dive_rudder.full_scale = 0.0;
+        let r = ServoOutputs::new(FakePwm::new(100), FakePwm::new(100), FakePwm::new(100), cal);
+        assert!(matches!(
+            r,
+            Err(CalibrationError::FullScale {
+                channel: Channel::DiveRudder,
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn a_failing_channel_is_named_and_the_others_still_written() {
+        let (mut out, _) = ServoOutputs::new(
+            FakePwm::new(20_000),
+            FakePwm::new(20_000),
+            FakePwm::new(20_000),
+            hugin(),
+        )
+        .expect("valid calibration");
+        out.steering_rudder.fail = true;
+        let r = out.apply(&tracking(46.0, 1.0 * DEG, 0.0));
+        assert_eq!(
+            r,
+            Err(OutputError {
+                channel: Channel::SteeringRudder,
+                kind: ErrorKind::Other
+            })
+        );
+        assert_eq!(out.dive_rudder.duty, Some(1525));
+        assert_eq!(out.thruster.duty, Some(1600));
+        assert_eq!(out.thruster.writes, 2);
+        out.dive_rudder.fail = true;
+        let r = out.set_neutral();
+        assert_eq!(r.map_err(|e| e.channel), Err(Channel::DiveRudder));
+        assert_eq!(out.thruster.duty, Some(1500));
+    }
+
+    /// Independent f64 recomputation of the mapping, for the property test.
+    fn reference_us(c: &ChannelCalibration, v: f32) -> f64 {
+        let x = (f64::from(v) / f64::from(c.full_scale)).clamp(-1.0, 1.0);
+        let n = f64::from(c.neutral_us);
+        if x >= 0.0 {
+            n + x * (f64::from(c.max_us) - n)
+        } else {
+            n + x * (n - f64::from(c.min_us))
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn monotone_bounded_and_within_half_a_microsecond(
+            a in -1e4f32..1e4,
+            b in -1e4f32..1e4,
+            fs in 1e-3f32..1e3,
+            min in 500u16..1500,
+            up in 0u16..600,
+            down in 0u16..600,
+        ) {
+            let c = ChannelCalibration {
+                full_scale: fs,
+                min_us: min,
+                neutral_us: min + down,
+                max_us: min + down + up,
+                reversed: false,
+            };
+            let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+            prop_assert!(c.pulse_us(lo) <= c.pulse_us(hi));
+            let p = c.pulse_us(a);
+            prop_assert!(c.min_us <= p && p <= c.max_us);
+            // f32 arithmetic then rounding: within 0.5 µs plus f32 rounding of a ~2000 value.
+            prop_assert!((f64::from(p) - reference_us(&c, a)).abs() <= 0.5 + 1e-3);
+            let r = ChannelCalibration { reversed: true, ..c };
+            prop_assert!(r.pulse_us(lo) >= r.pulse_us(hi));
+        }
+    }
+}
