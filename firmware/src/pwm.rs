@@ -182,7 +182,7 @@ impl PwmCalibration {
     /// Standard 1000-2000 µs servos and ESC at 50 Hz, full scale at the vehicle's limits:
     /// `rudder_max_rad` for both rudders, `rpm_max` for the thruster (the limits the
     /// autopilot saturates its commands to).
-    pub fn standard(actuation: &ActuationParams) -> Self {
+    pub const fn standard(actuation: &ActuationParams) -> Self {
         Self {
             period_us: SERVO_PERIOD_US,
             dive_rudder: ChannelCalibration::standard(actuation.rudder_max_rad),
@@ -204,7 +204,7 @@ impl PwmCalibration {
     }
 
     /// Every output at its neutral pulse.
-    pub fn neutral(&self) -> Pulses {
+    pub const fn neutral(&self) -> Pulses {
         Pulses {
             dive_rudder_us: self.dive_rudder.neutral_us,
             steering_rudder_us: self.steering_rudder.neutral_us,
