@@ -22,9 +22,9 @@
 //!   runs at start-up); neutral after Shutdown; neutral on a panic ([`safe_outputs`] writes
 //!   TIM3's compare registers directly, then the core waits for the IWDG to reset it, and
 //!   boot sets neutral again). Before the clock and TIM3 are set up (a few ms after reset)
-//!   and while the IWDG reset is in progress the pins float: a servo then holds its position
-//!   and an ESC sees no signal, which common ESCs treat as stop (fit pull-downs on the signal
-//!   lines so "no signal" is unambiguous).
+//!   and while the IWDG reset is in progress the pins float: no pulses, which a servo answers
+//!   by holding or going limp and a common ESC by stopping (fit pull-downs on the signal lines
+//!   so "no signal" is unambiguous).
 //! - **Hardware watchdog.** IWDG, [`WATCHDOG_MS`], started once the autopilot is built and
 //!   fed every loop pass; it runs from the ~32 kHz LSI, whose spread (17-47 kHz, datasheet)
 //!   makes the timeout approximate. Frozen while a debugger halts the core.
