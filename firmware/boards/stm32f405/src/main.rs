@@ -12,8 +12,8 @@
 //!   frame is the tick, DESIGN.md 2) and writes the replies to USART2. Every pass also calls
 //!   [`FirmwareLink::tick`] with SysTick board milliseconds (the stale-frame watchdog: frames
 //!   stopping put the vehicle into failsafe in board time), writes the autopilot's last
-//!   command to the PWM outputs, feeds the IWDG and sleeps (`wfi`) until the next interrupt
-//!   (a received byte, or SysTick within 1 ms).
+//!   command to the PWM outputs, feeds the IWDG and, with no byte waiting, sleeps (`wfi`)
+//!   until the next interrupt (a received byte, or SysTick within 1 ms).
 //! - **Outputs.** [`firmware::pwm`] maps the command to pulses (its docs give the
 //!   calibration) and writes them through `SetDutyCycle`; TIM3 counts at 1 MHz with a
 //!   20 000-count period, so the duty is the pulse in µs. The compare registers are
@@ -160,7 +160,11 @@ fn main() -> ! {
             outputs.apply(link.autopilot.last_command()).map(|_| ())
         };
         watchdog.feed();
-        cortex_m::asm::wfi();
+        // Sleep only with nothing left to read: a byte arriving after this check is taken by
+        // the interrupt before `wfi`, which then waits for the next one (or SysTick, <= 1 ms).
+        if !matches!(port.read_ready(), Ok(true)) {
+            cortex_m::asm::wfi();
+        }
     }
 }
 
