@@ -4,7 +4,8 @@
 //! # Design
 //! - **Chip.** STM32F405RG (Cortex-M4F, 168 MHz, 1 MiB flash, 128 KiB SRAM + 64 KiB CCM):
 //!   the chip of QEMU's `netduinoplus2` and of many F4 flight controllers, same core and
-//!   peripherals as Pixhawk's STM32F427 (a port is the HAL feature, `memory.x` and pins).
+//!   peripheral blocks as Pixhawk's STM32F427 (a port is the HAL feature, `memory.x` and
+//!   pins).
 //! - **Clocks.** [`HSE_HZ`] crystal → PLL → 168 MHz SYSCLK/HCLK, APB1 42 MHz (timers
 //!   84 MHz), APB2 84 MHz. The crystal is a board assumption: set [`HSE_HZ`] to yours.
 //! - **Loop.** Frame-driven, as on mps2-an386: bytes from the host go to
