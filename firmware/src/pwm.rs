@@ -287,7 +287,7 @@ impl<D: SetDutyCycle, S: SetDutyCycle, T: SetDutyCycle> ServoOutputs<D, S, T> {
         &self.calibration
     }
 
-    /// The pulses last written.
+    /// The pulses last commanded (written, unless [`write`](Self::write) reported a failure).
     pub fn pulses(&self) -> Pulses {
         self.pulses
     }
