@@ -28,6 +28,7 @@ pub mod link;
 pub mod math;
 pub mod model;
 pub mod navigation;
+pub mod pwm;
 
 pub use autopilot::{Autopilot, AutopilotError, Replies};
 pub use config::{AutopilotConfig, DEFAULT_TUNING};
