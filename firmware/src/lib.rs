@@ -4,7 +4,8 @@
 //! Method: E. Børhaug and K. Y. Pettersen, "Cross-track control for underactuated autonomous
 //! vehicles", IEEE CDC 2005 (`shared/reference/cross-track-paper.md`).
 #![no_std]
-#![forbid(unsafe_code)]
+// `deny`, not `forbid`: `math::sqrt` is the one `allow`ed exception (the FPU's `vsqrt.f32`).
+#![deny(unsafe_code)]
 #![cfg_attr(
     not(test),
     deny(

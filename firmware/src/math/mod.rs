@@ -1,7 +1,19 @@
-//! Small bounded `f32` helpers used by the loop.
+//! Bounded `f32` math for the loop: angle helpers, and fast `sin`/`cos`, `atan`/`atan2`,
+//! `asin` and `sqrt` that replace libm's on the step's path (issue 7).
 //!
-//! Every function here is total: finite inputs give finite outputs, and NaN inputs are
-//! documented per function.
+//! Every function here is total: finite inputs give finite outputs, and NaN and infinite
+//! inputs are documented per function. Each approximation has a documented maximum error over
+//! its whole domain ([`SIN_COS_MAX_ABS_ERROR`], [`ATAN_MAX_ABS_ERROR`], `sqrt` correctly
+//! rounded), asserted against `f64` references in `firmware/tests/fast_math.rs`. Gain
+//! synthesis (`f64`, start-up only) keeps libm through nalgebra.
+
+mod atan;
+mod sqrt;
+mod trig;
+
+pub use atan::{asin, atan, atan2, ATAN_MAX_ABS_ERROR};
+pub use sqrt::sqrt;
+pub use trig::{cos, sin, sin_cos, SIN_COS_MAX_ABS_ERROR};
 
 /// Wraps an angle to (-pi, pi]. NaN and infinities map to 0.
 pub fn wrap_pi(a: f32) -> f32 {
@@ -27,10 +39,10 @@ pub fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
 
 /// `sin(x)/x`, 1 at 0.
 pub fn sinc(x: f32) -> f32 {
-    if libm::fabsf(x) < 1e-4 {
+    if x.abs() < 1e-4 {
         1.0 - x * x / 6.0
     } else {
-        libm::sinf(x) / x
+        sin(x) / x
     }
 }
 
