@@ -21,10 +21,9 @@ use crate::control::{
 };
 use crate::gains::{GainSchedule, SynthesisError, SynthesisTuning};
 use crate::guidance::{los_angles, los_rates, IntegralLos, LegSwitch, Mission};
-use crate::math::{clamp, wrap_pi};
+use crate::math::{asin, clamp, sin_cos, wrap_pi};
 use crate::model::{ControlModel, ParamError, Vec5, VehicleParams};
 use heapless::Vec;
-use libm::{cosf, sinf};
 use protocol::{
     status, valid, ActuatorCommand, Command, ControllerTuning, FailsafeReason, Heartbeat,
     HostBound, LinkCounters, Mode, NackReason, SensorFrame, Telemetry, VehicleBound,
@@ -564,6 +563,7 @@ impl Autopilot {
             return neutral(f.seq, self.mode, 0);
         }
         let [phi, theta, psi] = f.attitude_rad;
+        let (sin_theta, cos_theta) = sin_cos(theta);
         let [u, v, w] = f.velocity_body_mps;
         let [_p, q, r] = f.rates_body_radps;
         let vel_ned = body_to_ned(phi, theta, psi, &f.velocity_body_mps);
@@ -609,7 +609,7 @@ impl Autopilot {
         } else {
             1.0
         };
-        let lim_fin = libm::asinf(clamp(sin_fin, 0.0, 1.0));
+        let lim_fin = asin(clamp(sin_fin, 0.0, 1.0));
         let lim = t.pitch_reference_limit_rad.min(lim_fin);
         let theta_cmd_raw = leg.elevation_rad + los.pitch_rad;
         if theta_cmd_raw.abs() > lim {
@@ -633,7 +633,7 @@ impl Autopilot {
         let cfg = &self.cfg;
         st.speed_ref
             .step(u_cmd, t.speed_bandwidth_radps, cfg.speed_accel_max_mps2, dt);
-        let cos_t = cosf(theta).max(0.1);
+        let cos_t = cos_theta.max(0.1);
         let engaged = u >= cfg.min_authority_speed_mps;
         if engaged && !st.engaged {
             // Fins just got authority: start the references from the measured attitude.
@@ -671,8 +671,10 @@ impl Autopilot {
         let nu = Vec5::<f32>::new(u, v, w, q, r);
         let (a1, b1) = self.model.surge_pitch_block(u_s);
         let (a2, _) = self.model.yaw_block(u_s);
-        let (f1, f2) = ControlModel::split(&self.model.nonlinear_term(&nu, theta, u_s));
+        let (f1, f2) =
+            ControlModel::split(&self.model.nonlinear_term_sc(&nu, sin_theta, cos_theta, u_s));
         let gains = self.schedule.at(u_s);
+        let (sin_ref, cos_ref) = sin_cos(st.pitch_ref.angle);
 
         let sp_in = SurgePitchInput {
             u,
@@ -684,8 +686,8 @@ impl Autopilot {
             theta_d: st.pitch_ref.angle,
             q_d: st.pitch_ref.rate,
             q_d_dot: st.pitch_ref.accel,
-            w_d: w_per_sin * sinf(st.pitch_ref.angle),
-            w_d_dot: w_per_sin * cosf(st.pitch_ref.angle) * st.pitch_ref.rate,
+            w_d: w_per_sin * sin_ref,
+            w_d_dot: w_per_sin * cos_ref * st.pitch_ref.rate,
             a1,
             f1,
             b1_thrust: b1.column(0).into_owned(),
@@ -701,7 +703,7 @@ impl Autopilot {
             psi_d: st.yaw_ref.angle,
             psi_d_dot,
             r_d: cos_t * psi_d_dot,
-            r_d_dot: cos_t * st.yaw_ref.accel - sinf(theta) * q * psi_d_dot,
+            r_d_dot: cos_t * st.yaw_ref.accel - sin_theta * q * psi_d_dot,
             a2,
             f2,
         };
@@ -759,9 +761,9 @@ fn sanitize(mut c: ActuatorCommand, l: &ActuatorLimits) -> ActuatorCommand {
 
 /// NED velocity from body velocity, Fossen's zyx rotation R(phi, theta, psi).
 pub fn body_to_ned(phi: f32, theta: f32, psi: f32, v: &[f32; 3]) -> [f32; 3] {
-    let (sf, cf) = (sinf(phi), cosf(phi));
-    let (st, ct) = (sinf(theta), cosf(theta));
-    let (sp, cp) = (sinf(psi), cosf(psi));
+    let (sf, cf) = sin_cos(phi);
+    let (st, ct) = sin_cos(theta);
+    let (sp, cp) = sin_cos(psi);
     let r = [
         [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
         [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],

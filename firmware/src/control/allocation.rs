@@ -5,7 +5,7 @@
 //! Rudder commands are clamped to the deflection limit and slewed at the rate limit, so the
 //! command equals what the actuator will do and the anti-windup logic sees real saturation.
 
-use crate::math::clamp;
+use crate::math::{clamp, sqrt};
 use protocol::status;
 
 /// Actuator limits.
@@ -47,11 +47,7 @@ pub fn allocate(
 ) -> Allocation {
     let k = limits.thrust_per_rpm2;
     let t = if tau[0].is_finite() { tau[0] } else { 0.0 };
-    let n = if t >= 0.0 {
-        libm::sqrtf(t / k)
-    } else {
-        -libm::sqrtf(-t / k)
-    };
+    let n = if t >= 0.0 { sqrt(t / k) } else { -sqrt(-t / k) };
     let rpm_lo = if allow_reverse { -limits.rpm_max } else { 0.0 };
     let rpm = clamp(n, rpm_lo, limits.rpm_max);
     let mut flags = 0u8;
@@ -83,7 +79,7 @@ pub fn allocate(
     );
     Allocation {
         rpm,
-        thrust_n: k * rpm * libm::fabsf(rpm),
+        thrust_n: k * rpm * rpm.abs(),
         dive_rudder_rad: dd,
         steering_rudder_rad: ds,
         status: flags,

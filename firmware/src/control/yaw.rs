@@ -6,7 +6,7 @@
 //! the paper prints f1 in the second row). The heading error is wrapped to (-pi, pi].
 
 use crate::gains::ScheduledGains;
-use crate::math::wrap_pi;
+use crate::math::{cos, wrap_pi};
 use nalgebra::{SMatrix, SVector};
 
 /// Everything one step needs.
@@ -49,7 +49,7 @@ pub fn step(gains: &ScheduledGains, k_sigma: f32, i: &YawInput) -> YawOutput {
     let sigma = gains.h2.dot(&xbar);
     let a_mid = i.a2 * SVector::<f32, 2>::new(0.0, i.r_d);
     let a2bar_x2d = SVector::<f32, 3>::new(a_mid.x, a_mid.y, i.r_d);
-    let cos_t = libm::cosf(i.theta).max(0.1);
+    let cos_t = cos(i.theta).max(0.1);
     let f2bar = SVector::<f32, 3>::new(i.f2.x, i.f2.y, (1.0 - cos_t) / cos_t * i.r);
     let x2d_dot = SVector::<f32, 3>::new(0.0, i.r_d_dot, i.psi_d_dot);
     let bracket =

@@ -6,7 +6,7 @@
 //! are `x_p = (cos g cos c, cos g sin c, -sin g)`, `y_p = (-sin c, cos c, 0)` (horizontal) and
 //! `z_p = x_p x y_p = (sin g cos c, sin g sin c, cos g)`.
 
-use libm::{atan2f, cosf, sinf, sqrtf};
+use crate::math::{atan2, sin_cos, sqrt};
 
 /// Along-track, cross-track and vertical-track errors and their rates in the leg frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -48,18 +48,14 @@ impl LegFrame {
     /// non-finite end.
     pub fn new(from: [f32; 3], to: [f32; 3]) -> Option<Self> {
         let d = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
-        let horiz = sqrtf(d[0] * d[0] + d[1] * d[1]);
-        let length = sqrtf(horiz * horiz + d[2] * d[2]);
+        let horiz = sqrt(d[0] * d[0] + d[1] * d[1]);
+        let length = sqrt(horiz * horiz + d[2] * d[2]);
         if length.is_nan() || length <= 1e-3 || !length.is_finite() {
             return None;
         }
-        let chi = if horiz > 1e-6 {
-            atan2f(d[1], d[0])
-        } else {
-            0.0
-        };
-        let gamma = atan2f(-d[2], horiz);
-        let (sc, cc, sg, cg) = (sinf(chi), cosf(chi), sinf(gamma), cosf(gamma));
+        let chi = if horiz > 1e-6 { atan2(d[1], d[0]) } else { 0.0 };
+        let gamma = atan2(-d[2], horiz);
+        let ((sc, cc), (sg, cg)) = (sin_cos(chi), sin_cos(gamma));
         let axes = [
             [cg * cc, cg * sc, -sg],
             [-sc, cc, 0.0],

@@ -1,6 +1,6 @@
 //! Line-of-Sight guidance, eqs. (8)-(13), with an optional integral term for currents.
 
-use libm::{atanf, cosf};
+use crate::math::{atan, cos};
 
 /// LOS angles relative to the leg frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -15,8 +15,8 @@ pub struct LosAngles {
 /// `y_eff` may include an integral-LOS offset.
 pub fn los_angles(y_m: f32, z_m: f32, lookahead_y_m: f32, lookahead_z_m: f32) -> LosAngles {
     LosAngles {
-        pitch_rad: atanf(z_m / lookahead_z_m),
-        yaw_rad: atanf(-y_m / lookahead_y_m),
+        pitch_rad: atan(z_m / lookahead_z_m),
+        yaw_rad: atan(-y_m / lookahead_y_m),
     }
 }
 
@@ -41,7 +41,7 @@ pub fn los_rates(
 
 /// Yaw-rate reference of eq. (13): `r_d = cos(theta) psi_d_dot`.
 pub fn yaw_rate_reference(psi_dot: f32, theta: f32) -> f32 {
-    cosf(theta) * psi_dot
+    cos(theta) * psi_dot
 }
 
 /// Integral LOS (Børhaug, Pavlov & Pettersen 2008 form): `y_eff = y + sigma_y int`, with
@@ -64,7 +64,7 @@ impl IntegralLos {
             self.state_m = 0.0;
             return y_m;
         }
-        if libm::fabsf(y_m) > Self::CORRIDOR_M {
+        if y_m.abs() > Self::CORRIDOR_M {
             self.state_m = 0.0;
             return y_m;
         }

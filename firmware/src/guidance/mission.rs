@@ -81,7 +81,7 @@ fn finite3(p: &[f32; 3]) -> bool {
 
 fn distance(a: &[f32; 3], b: &[f32; 3]) -> f32 {
     let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    libm::sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    crate::math::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 }
 
 impl Mission {

@@ -108,7 +108,7 @@ pub fn asin(x: f32) -> f32 {
     if x.is_nan() {
         return f32::NAN;
     }
-    let x = x.max(-1.0).min(1.0);
+    let x = super::clamp(x, -1.0, 1.0);
     // 1 - x is exact for x >= 1/2 (Sterbenz), so the cosine is accurate where asin is steep.
     atan2(x, sqrt((1.0 - x) * (1.0 + x)))
 }

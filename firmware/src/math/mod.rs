@@ -18,6 +18,11 @@ pub use trig::{cos, sin, sin_cos, SIN_COS_MAX_ABS_ERROR};
 /// Wraps an angle to (-pi, pi]. NaN and infinities map to 0.
 pub fn wrap_pi(a: f32) -> f32 {
     use core::f32::consts::PI;
+    if -PI < a && a <= PI {
+        // The common case, and what the remainder below returns for it, without libm's
+        // integer division loop.
+        return a;
+    }
     if !a.is_finite() {
         return 0.0;
     }

@@ -184,5 +184,5 @@ pub fn cos(x: f32) -> f32 {
 
 /// Keeps a kernel value within `[-1, 1]` (the kernels can round to 1 + 1 ulp).
 fn clamp_unit(v: f32) -> f32 {
-    v.max(-1.0).min(1.0)
+    super::clamp(v, -1.0, 1.0)
 }

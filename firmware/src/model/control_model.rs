@@ -222,8 +222,13 @@ impl<T: RealField + Copy> ControlModel<T> {
 
     /// Restoring force g(theta) with roll neglected (Fossen eq. (4.6), CG at (0, 0, z_G)).
     pub fn restoring_force(&self, theta: T) -> Vec5<T> {
+        self.restoring_force_sc(theta.sin(), theta.cos())
+    }
+
+    /// [`Self::restoring_force`] from `sin(theta)` and `cos(theta)`, for callers that have
+    /// them (the loop computes them once per step with `math::sin_cos`, not through libm).
+    pub fn restoring_force_sc(&self, s: T, c: T) -> Vec5<T> {
         let p = &self.p;
-        let (s, c) = (theta.sin(), theta.cos());
         Vec5::<T>::new(
             p.w_minus_b * s,
             T::zero(),
@@ -252,9 +257,14 @@ impl<T: RealField + Copy> ControlModel<T> {
     /// `f(nu, theta) = M^-1 (-C(nu) nu - D_n(nu) nu - g(theta))`, eq. (25), with the linear
     /// part scheduled at `u_s` (the true-speed remainder is in `D_n`).
     pub fn nonlinear_term(&self, nu: &Vec5<T>, theta: T, u_s: T) -> Vec5<T> {
+        self.nonlinear_term_sc(nu, theta.sin(), theta.cos(), u_s)
+    }
+
+    /// [`Self::nonlinear_term`] from `sin(theta)` and `cos(theta)` instead of `theta`.
+    pub fn nonlinear_term_sc(&self, nu: &Vec5<T>, sin_theta: T, cos_theta: T, u_s: T) -> Vec5<T> {
         let force = -self.coriolis_force(nu)
             - self.damping_nonlinear_force(nu, u_s)
-            - self.restoring_force(theta);
+            - self.restoring_force_sc(sin_theta, cos_theta);
         self.m_inv * force
     }
 
