@@ -73,6 +73,25 @@ mod tests {
     }
 
     #[test]
+    fn in_range_shortcut_is_what_the_remainder_gives() {
+        // The early return for (-pi, pi] must not change a bit of the result.
+        let by_remainder = |a: f32| {
+            let w = libm::remainderf(a, 2.0 * PI);
+            if w <= -PI {
+                w + 2.0 * PI
+            } else {
+                w
+            }
+        };
+        let (lo, hi) = ((-PI).to_bits(), PI.to_bits());
+        let positive = (0..=hi).step_by(251);
+        let negative = (0x8000_0000u32..=lo).step_by(251);
+        for a in positive.chain(negative).chain([lo, hi]).map(f32::from_bits) {
+            assert_eq!(wrap_pi(a).to_bits(), by_remainder(a).to_bits(), "{a:e}");
+        }
+    }
+
+    #[test]
     fn clamp_nan_is_neutral() {
         assert_eq!(clamp(f32::NAN, -1.0, 1.0), 0.0);
         assert_eq!(clamp(f32::NAN, 0.5, 1.0), 0.5);
