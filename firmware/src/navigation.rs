@@ -20,8 +20,7 @@
 //! - A water-track value that is non-finite or out of range is treated as absent: a glitching
 //!   DVL water track must not failsafe a vehicle that still has its over-ground velocity.
 
-use crate::math::clamp;
-use libm::{cosf, sinf};
+use crate::math::{clamp, sin_cos};
 
 /// Time constant of the current estimate's low-pass filter, s: currents change over minutes,
 /// the DVL water track is noisy, and the estimate only bridges water-track outages.
@@ -52,9 +51,9 @@ pub fn ned_to_body(phi: f32, theta: f32, psi: f32, v: &[f32; 3]) -> [f32; 3] {
 }
 
 fn rotation(phi: f32, theta: f32, psi: f32) -> [[f32; 3]; 3] {
-    let (sf, cf) = (sinf(phi), cosf(phi));
-    let (st, ct) = (sinf(theta), cosf(theta));
-    let (sp, cp) = (sinf(psi), cosf(psi));
+    let (sf, cf) = sin_cos(phi);
+    let (st, ct) = sin_cos(theta);
+    let (sp, cp) = sin_cos(psi);
     [
         [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
         [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
