@@ -8,7 +8,7 @@
 
 use crate::autopilot::Autopilot;
 use embedded_io::Write;
-use protocol::{encode_host_bound, HostBound, VehicleDecoder, MAX_HOST_BOUND_FRAME};
+use protocol::{encode_host_bound, HostBound, VehicleBound, VehicleDecoder, MAX_HOST_BOUND_FRAME};
 
 /// Why a reply could not be sent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,6 +26,7 @@ pub struct FirmwareLink {
     pub autopilot: Autopilot,
     decoder: VehicleDecoder,
     tx: [u8; MAX_HOST_BOUND_FRAME],
+    steps: u32,
 }
 
 impl FirmwareLink {
@@ -35,7 +36,15 @@ impl FirmwareLink {
             autopilot,
             decoder: VehicleDecoder::new(),
             tx: [0; MAX_HOST_BOUND_FRAME],
+            steps: 0,
         }
+    }
+
+    /// Sensor frames handled (autopilot steps run) since construction, wrapping. A board
+    /// compares it around [`FirmwareLink::on_bytes`] to attribute that call's work to a sensor
+    /// step rather than to an upload or command (the mps2-an386 board's step cost figure).
+    pub fn steps(&self) -> u32 {
+        self.steps
     }
 
     /// Receiver counters (frames accepted and dropped by cause).
@@ -54,6 +63,9 @@ impl FirmwareLink {
         for &b in bytes {
             if let Some(Ok(msg)) = self.decoder.push(b) {
                 self.autopilot.set_link_counters(self.decoder.counters());
+                if matches!(msg, VehicleBound::Sensor(_)) {
+                    self.steps = self.steps.wrapping_add(1);
+                }
                 let replies = self.autopilot.handle(&msg);
                 for r in replies.iter() {
                     self.send(r, out)?;

@@ -552,6 +552,10 @@ fn thirty_three_waypoints_never_reach_the_autopilot() {
     let mut dec = protocol::HostDecoder::new();
     let replies: Vec<_> = dec.feed(&out).collect();
     assert_eq!(replies, vec![Ok(HostBound::Ack(41))]);
+    assert_eq!(link.steps(), 0, "an upload is not a sensor step");
+    let frame = protocol::encode(&VehicleBound::Sensor(cruise(0)), &mut buf).expect("encode");
+    link.on_bytes(frame, &mut Sink(&mut out)).expect("io");
+    assert_eq!(link.steps(), 1, "a sensor frame is one step");
 
     out.clear();
     let before = link.counters();
