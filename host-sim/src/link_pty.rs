@@ -17,8 +17,9 @@
 //! - **Failure.** When QEMU dies the pty master closes and the reader sees EIO at once;
 //!   `recv` and `send` then return [`LinkError::Closed`] naming QEMU's exit status and the
 //!   tail of its console output.
-//! - **Stop.** Dropping the link waits up to [`EXIT_GRACE`] for QEMU to exit by itself (the
-//!   board exits through semihosting after a Shutdown command), then kills it.
+//! - **Stop.** Dropping the link waits up to [`PtyOptions::exit_grace`] (default
+//!   [`EXIT_GRACE`]) for QEMU to exit by itself (the board exits through semihosting after a
+//!   Shutdown command), then kills it.
 //!
 //! A Unix socket (`-serial unix:`) would avoid QEMU's pty reconnect poll (QEMU notices a newly
 //! opened pty within up to 1 s; the heartbeat timeout covers it), but the pty is what a real
@@ -54,6 +55,13 @@ pub struct PtyOptions {
     pub qemu: OsString,
     /// Longest wait for the pty line and the board's ready line; default 10 s.
     pub startup_timeout: Duration,
+    /// Further QEMU arguments, e.g. `-icount shift=0,align=off,sleep=off` for the step cost
+    /// measurement (`cargo budget`); default none.
+    pub extra_args: Vec<OsString>,
+    /// How long dropping the link waits for QEMU to exit by itself; default [`EXIT_GRACE`].
+    /// Under `-icount` the board's 100 ms shutdown drain is 10^8 instructions of board time,
+    /// which takes QEMU longer in wall time.
+    pub exit_grace: Duration,
 }
 
 impl Default for PtyOptions {
@@ -61,6 +69,8 @@ impl Default for PtyOptions {
         Self {
             qemu: "qemu-system-arm".into(),
             startup_timeout: Duration::from_secs(10),
+            extra_args: Vec::new(),
+            exit_grace: EXIT_GRACE,
         }
     }
 }
@@ -78,6 +88,7 @@ pub struct PtyLink {
     console: Arc<Mutex<String>>,
     pty_path: PathBuf,
     closed: Option<String>,
+    exit_grace: Duration,
 }
 
 impl std::fmt::Debug for PtyLink {
@@ -134,6 +145,7 @@ impl PtyLink {
         let mut child = Command::new(&opts.qemu)
             .args(["-M", "mps2-an386", "-display", "none", "-monitor", "none"])
             .args(["-semihosting-config", "enable=on,target=native"])
+            .args(&opts.extra_args)
             .args(["-serial", "pty", "-kernel"])
             .arg(firmware)
             .stdin(Stdio::null())
@@ -238,6 +250,7 @@ impl PtyLink {
             console,
             pty_path,
             closed: None,
+            exit_grace: opts.exit_grace,
         })
     }
 
@@ -383,7 +396,7 @@ impl Link for PtyLink {
 
 impl Drop for PtyLink {
     fn drop(&mut self) {
-        let deadline = Instant::now() + EXIT_GRACE;
+        let deadline = Instant::now() + self.exit_grace;
         while Instant::now() < deadline {
             match self.child.try_wait() {
                 Ok(Some(_)) | Err(_) => return,
