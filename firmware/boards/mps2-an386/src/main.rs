@@ -18,8 +18,14 @@
 //!   failure on a panic or when the autopilot cannot be built. Log lines go to QEMU's
 //!   semihosting console (its stderr), not to the link, and are built without `core::fmt`
 //!   ([`log`]), which keeps 11-13 KiB of formatting code out of the image (budget.toml).
-//! - **Stack.** Painted at boot and scanned on Shutdown ([`stack`]): the console line
-//!   `stack_peak_bytes=N` is the high-water mark the emulator test checks against budget.toml.
+//! - **Reception.** The loop gathers UART bytes up to a frame delimiter (or a full
+//!   [`RX_CHUNK`]) and hands them to the link in one call, as a DMA or character-match
+//!   interrupt would; a sensor frame is then one `on_bytes` call, which is what is timed.
+//! - **Stack and step cost.** The stack is painted at boot and scanned on Shutdown
+//!   ([`stack`]); each sensor frame's `on_bytes` call is timed on TIMER0 ([`step_cost`]). On
+//!   Shutdown the console gets `stack_peak_bytes=N` and `step_instructions_mean=N
+//!   step_instructions_max=N steps=N`, which `cargo budget` checks against budget.toml (the
+//!   instruction figures hold under QEMU `-icount shift=0` only).
 #![no_std]
 #![no_main]
 #![deny(
@@ -31,6 +37,7 @@
 
 mod log;
 mod stack;
+mod step_cost;
 mod uart;
 
 use core::panic::PanicInfo;
@@ -39,12 +46,14 @@ use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
-use embedded_io::{Read, ReadReady};
 use firmware::link::FirmwareLink;
 use firmware::model::{ActuationParams, DampingParams, MassParams, VehicleParams};
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
+use protocol::framing::DELIMITER;
+use protocol::Mode;
 
 use crate::log::Line;
+use crate::step_cost::{StepClock, StepStats};
 use crate::uart::{CmsdkUart, UART0_BASE};
 
 include!(concat!(env!("OUT_DIR"), "/vehicle.rs"));
@@ -58,6 +67,8 @@ pub const SHUTDOWN_DRAIN_MS: u32 = 100;
 /// Line printed on the semihosting console once the autopilot is built and UART0 listens;
 /// host-sim's pty link waits for it before talking.
 pub const READY_LINE: &str = "mps2-an386: ready";
+/// Receive chunk: a whole sensor frame always fits, so it reaches the link in one call.
+pub const RX_CHUNK: usize = protocol::MAX_SENSOR_FRAME;
 
 /// Milliseconds since boot, counted by the SysTick handler (wraps after 49 days).
 static BOARD_MS: AtomicU32 = AtomicU32::new(0);
@@ -79,6 +90,10 @@ fn main() -> ! {
     let Some(mut cp) = cortex_m::Peripherals::take() else {
         fail("core peripherals already taken")
     };
+    // SAFETY: TIMER0 is used by the step cost measurement only.
+    let clock = unsafe { StepClock::start() };
+    // Before SysTick runs, so no interrupt lands in the calibration loop.
+    let calibration_ticks = step_cost::calibrate(&clock);
     cp.SYST.set_clock_source(SystClkSource::Core);
     cp.SYST.set_reload(SYSCLK_HZ / 1000 - 1);
     cp.SYST.clear_current();
@@ -95,26 +110,50 @@ fn main() -> ! {
     };
     let mut link = FirmwareLink::new(autopilot);
     Line::new()
+        .str(step_cost::CALIBRATION_PREFIX)
+        .num(step_cost::CALIBRATION_INSTRUCTIONS)
+        .str(" ticks=")
+        .num(calibration_ticks)
+        .print();
+    Line::new()
         .str(READY_LINE)
         .str(" (boot took ")
         .num(now_ms())
         .str(" ms)")
         .print();
 
-    let mut rx = [0u8; 64];
+    let mut rx = [0u8; RX_CHUNK];
+    let mut rx_len = 0usize;
+    // Sensor steps that ended in Tracking (the full control path), and the others.
+    let mut tracking = StepStats::default();
+    let mut other = StepStats::default();
     let mut encode_errors = 0u32;
     let mut shutdown_at: Option<u32> = None;
     loop {
         let now = now_ms();
-        // The UART's error type is Infallible: only a frame-encoding error (a protocol sizing
-        // bug that drops one reply) can come back, and it is counted.
-        if let Ok(true) = uart.read_ready() {
-            let Ok(n) = uart.read(&mut rx);
-            if link
-                .on_bytes(rx.get(..n).unwrap_or(&[]), &mut uart)
-                .is_err()
-            {
-                encode_errors = encode_errors.saturating_add(1);
+        if let Some(b) = uart.try_read_byte() {
+            if let Some(slot) = rx.get_mut(rx_len) {
+                *slot = b;
+                rx_len += 1;
+            }
+            if b == DELIMITER || rx_len >= RX_CHUNK {
+                let steps = link.steps();
+                let t0 = clock.now();
+                // The UART's error type is Infallible: only a frame-encoding error (a protocol
+                // sizing bug that drops one reply) can come back, and it is counted.
+                let sent = link.on_bytes(rx.get(..rx_len).unwrap_or(&[]), &mut uart);
+                let ticks = clock.since(t0);
+                rx_len = 0;
+                if sent.is_err() {
+                    encode_errors = encode_errors.saturating_add(1);
+                }
+                if link.steps() != steps {
+                    if link.autopilot.mode() == Mode::Tracking {
+                        tracking.record(ticks);
+                    } else {
+                        other.record(ticks);
+                    }
+                }
             }
         }
         if link.tick(now, &mut uart).is_err() {
@@ -151,6 +190,22 @@ fn main() -> ! {
                         .str(" (the painted window overflowed: at least this much)")
                         .print(),
                 }
+                Line::new()
+                    .str(step_cost::MEAN_PREFIX)
+                    .num(tracking.mean_instructions())
+                    .str(" step_instructions_max=")
+                    .num(tracking.max_instructions())
+                    .str(" steps=")
+                    .num(tracking.steps)
+                    .print();
+                Line::new()
+                    .str("other_steps=")
+                    .num(other.steps)
+                    .str(" other_step_instructions_mean=")
+                    .num(other.mean_instructions())
+                    .str(" other_step_instructions_max=")
+                    .num(other.max_instructions())
+                    .print();
                 debug::exit(debug::EXIT_SUCCESS);
             }
         }
