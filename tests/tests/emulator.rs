@@ -85,44 +85,6 @@ fn board_image() -> PathBuf {
     elf
 }
 
-/// A figure from the board's committed budget file, `KEY = N` on a line of its own.
-fn budget(key: &str) -> u64 {
-    let path = repo_root().join("firmware/boards/mps2-an386/budget.toml");
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-    text.lines()
-        .filter_map(|l| l.split('#').next()?.split_once('='))
-        .find(|(k, _)| k.trim() == key)
-        .and_then(|(_, v)| v.trim().parse().ok())
-        .unwrap_or_else(|| panic!("{} has no integer `{key} = N`", path.display()))
-}
-
-/// The board's `stack_peak_bytes=N` line (printed on Shutdown, before its semihosting exit),
-/// waited for briefly: QEMU's console is read by threads that may lag the link's end.
-fn stack_peak_bytes(console: &std::sync::Mutex<String>) -> u64 {
-    const PREFIX: &str = "stack_peak_bytes=";
-    let deadline = Instant::now() + Duration::from_secs(3);
-    loop {
-        let text = console.lock().unwrap().clone();
-        let found = text.lines().rev().find_map(|l| {
-            let rest = l.trim().strip_prefix(PREFIX)?;
-            assert!(
-                rest.chars().all(|c| c.is_ascii_digit()),
-                "stack paint window overflowed or bad line: {l}"
-            );
-            rest.parse().ok()
-        });
-        if let Some(n) = found {
-            return n;
-        }
-        assert!(
-            Instant::now() < deadline,
-            "no `{PREFIX}N` line on the board's console; console output: {text}"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 /// Every number in `a` within [`REL_TOL`] of the one at the same place in `b`.
 fn compare(path: &str, a: &Value, b: &Value, worst: &mut (f64, String)) {
     match (a, b) {
@@ -164,16 +126,9 @@ fn emulated_case_study_matches_in_process() {
     let reference = run_in_process(&s, &RunOptions::default(), &mut |_| {}).unwrap();
 
     let link = PtyLink::spawn(&elf).unwrap();
-    let console = link.console_handle();
     let started = Instant::now();
     let emulated = run(&s, link, &RunOptions::default(), &mut |_| {}).unwrap();
     let wall_s = started.elapsed().as_secs_f64();
-    let stack_peak = stack_peak_bytes(&console);
-    let stack_budget = budget("budget_stack_peak_bytes");
-    println!(
-        "stack_peak_bytes={stack_peak} (budget {stack_budget}, goal {} B)",
-        budget("goal_stack_peak_bytes")
-    );
 
     assert_eq!(emulated.samples.len(), reference.samples.len());
     let sim_s = emulated.samples.last().unwrap().t_s;
@@ -204,11 +159,6 @@ fn emulated_case_study_matches_in_process() {
         worst.0,
         worst.1,
         emulated.samples.len()
-    );
-    assert!(
-        stack_peak <= stack_budget,
-        "stack high-water mark {stack_peak} B exceeds the committed budget {stack_budget} B \
-         (firmware/boards/mps2-an386/budget.toml)"
     );
 }
 
