@@ -4,6 +4,9 @@ pub mod environment;
 pub mod faults;
 pub mod link;
 pub mod link_pty;
+#[cfg(unix)]
+pub mod link_serial;
+pub mod link_stream;
 pub mod montecarlo;
 pub mod plant;
 pub mod report;

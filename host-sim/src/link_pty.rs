@@ -8,12 +8,10 @@
 //!   ([`READY_LINE`]) before returning, so the first request does not race the board's boot
 //!   (gain synthesis). QEMU sets the pty to raw mode itself (`qemu_openpty_raw`), so no
 //!   termios call is needed and std suffices.
-//! - **Receive.** A reader thread does blocking reads on the pty and forwards chunks over a
-//!   channel; [`Link::recv`] waits on the channel with `recv_timeout`, in slices of
-//!   [`EXIT_POLL`] so that a dead QEMU is noticed even if the pty stays quiet. The emulated
-//!   UART writes one byte per syscall, so after the first bytes `recv` keeps collecting until
-//!   the line has been idle for [`IDLE_GAP`] (UART idle-line detection): the actuator command
-//!   and the telemetry of a step then arrive in one call, as the in-process link delivers them.
+//! - **Receive.** [`crate::link_stream::StreamRx`] (shared with the serial-port link): a
+//!   reader thread on the pty, bursts ended by [`IDLE_GAP`], and a check every
+//!   [`EXIT_POLL`] that QEMU is alive, so a dead QEMU is noticed even if the pty stays quiet.
+//!   The emulated UART writes one byte per syscall, which is why the burst logic matters here.
 //! - **Failure.** When QEMU dies the pty master closes and the reader sees EIO at once;
 //!   `recv` and `send` then return [`LinkError::Closed`] naming QEMU's exit status and the
 //!   tail of its console output.
@@ -25,12 +23,14 @@
 //! serial port looks like to host-sim, which is the point of this link.
 
 use crate::link::{Link, LinkError};
+use crate::link_stream::StreamRx;
+pub use crate::link_stream::EXIT_POLL;
 use std::ffi::OsString;
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::mpsc::{self, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
 use std::thread;
 use std::time::{Duration, Instant};
@@ -38,8 +38,6 @@ use std::time::{Duration, Instant};
 /// Line the board prints on its semihosting console once it listens on UART0 (must match
 /// `READY_LINE` in `firmware/boards/mps2-an386/src/main.rs`).
 pub const READY_LINE: &str = "mps2-an386: ready";
-/// How often a waiting `recv` checks whether QEMU is still alive.
-pub const EXIT_POLL: Duration = Duration::from_millis(50);
 /// Idle time that ends a burst of received bytes (module docs).
 pub const IDLE_GAP: Duration = Duration::from_millis(1);
 /// How long dropping the link waits for QEMU to exit by itself before killing it.
@@ -65,16 +63,11 @@ impl Default for PtyOptions {
     }
 }
 
-enum RxEvent {
-    Bytes(Vec<u8>),
-    Closed(String),
-}
-
 /// The board firmware running in a QEMU child process, over a pty.
 pub struct PtyLink {
     child: Child,
     port: File,
-    rx: Receiver<RxEvent>,
+    rx: StreamRx,
     console: Arc<Mutex<String>>,
     pty_path: PathBuf,
     closed: Option<String>,
@@ -108,8 +101,14 @@ fn console_thread(
     lines: Sender<String>,
 ) {
     thread::spawn(move || {
-        for line in BufReader::new(stream).lines() {
-            let Ok(line) = line else { break };
+        // Lossy: a defmt image writes binary frames to semihosting stdout, and the pipe must
+        // keep draining or QEMU blocks on it.
+        let mut reader = BufReader::new(stream);
+        let mut raw = Vec::new();
+        while let Ok(n @ 1..) = reader.read_until(b'\n', &mut raw) {
+            let text = String::from_utf8_lossy(raw.get(..n).unwrap_or(&[]));
+            let line = text.trim_end_matches(['\n', '\r']).to_string();
+            raw.clear();
             push_console(&console, &line);
             // The receiver is gone after start-up; later lines only go to the buffer.
             let _ = lines.send(line);
@@ -207,30 +206,7 @@ impl PtyLink {
             ));
         };
 
-        let (tx, rx) = mpsc::channel();
-        let mut reader = port.try_clone()?;
-        thread::spawn(move || {
-            let mut buf = [0u8; 4096];
-            loop {
-                match reader.read(&mut buf) {
-                    Ok(0) => {
-                        let _ = tx.send(RxEvent::Closed("pty end of file".into()));
-                        break;
-                    }
-                    Ok(n) => {
-                        if tx.send(RxEvent::Bytes(buf[..n].to_vec())).is_err() {
-                            break;
-                        }
-                    }
-                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                    Err(e) => {
-                        // EIO: the master side (QEMU) closed.
-                        let _ = tx.send(RxEvent::Closed(format!("pty read failed: {e}")));
-                        break;
-                    }
-                }
-            }
-        });
+        let rx = StreamRx::spawn(port.try_clone()?, "pty", IDLE_GAP);
         Ok(Self {
             child,
             port,
@@ -324,60 +300,16 @@ impl Link for PtyLink {
         if let Some(why) = &self.closed {
             return Err(LinkError::Closed(why.clone()));
         }
-        let deadline = Instant::now() + timeout;
-        let mut n = 0usize;
-        // Wait for the first bytes (or the deadline), checking that QEMU is alive.
-        loop {
-            let wait = deadline.saturating_duration_since(Instant::now());
-            let event = if wait.is_zero() {
-                match self.rx.try_recv() {
-                    Ok(ev) => Some(ev),
-                    Err(mpsc::TryRecvError::Empty) => None,
-                    Err(mpsc::TryRecvError::Disconnected) => {
-                        return Err(self.closed("pty reader stopped"))
-                    }
-                }
-            } else {
-                match self.rx.recv_timeout(wait.min(EXIT_POLL)) {
-                    Ok(ev) => Some(ev),
-                    Err(RecvTimeoutError::Timeout) => {
-                        if let Some(status) = self.child.try_wait()? {
-                            let what = format!("waiting for a reply, exit {status}");
-                            return Err(self.closed(&what));
-                        }
-                        continue;
-                    }
-                    Err(RecvTimeoutError::Disconnected) => {
-                        return Err(self.closed("pty reader stopped"))
-                    }
-                }
-            };
-            match event {
-                Some(RxEvent::Bytes(b)) => {
-                    n += b.len();
-                    out.extend_from_slice(&b);
-                    break;
-                }
-                Some(RxEvent::Closed(why)) => return Err(self.closed(&why)),
-                None => return Ok(0),
-            }
+        let child = &mut self.child;
+        let mut alive = || match child.try_wait() {
+            Ok(None) => None,
+            Ok(Some(status)) => Some(format!("waiting for a reply, exit {status}")),
+            Err(e) => Some(format!("cannot query QEMU's status: {e}")),
+        };
+        match self.rx.recv(out, timeout, &mut alive) {
+            Ok(n) => Ok(n),
+            Err(why) => Err(self.closed(&why)),
         }
-        // Collect the rest of the burst (module docs).
-        loop {
-            match self.rx.recv_timeout(IDLE_GAP) {
-                Ok(RxEvent::Bytes(b)) => {
-                    n += b.len();
-                    out.extend_from_slice(&b);
-                }
-                // Deliver what arrived; the closure is reported on the next call.
-                Ok(RxEvent::Closed(why)) => {
-                    let _ = self.closed(&why);
-                    break;
-                }
-                Err(_) => break,
-            }
-        }
-        Ok(n)
     }
 }
 

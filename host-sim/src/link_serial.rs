@@ -1,0 +1,495 @@
+//! A real board over a serial port (a UART behind a USB adapter, an on-board UART, or a pty):
+//! raw 8N1 at a chosen baud rate, no flow control.
+//!
+//! # Design
+//! - **Open.** `O_RDWR | O_NOCTTY | O_NONBLOCK` (the port must not become the controlling
+//!   terminal, and the open must not wait for carrier detect), `TIOCEXCL` (a second opener is
+//!   refused), then termios: `cfmakeraw` (no echo, no line editing, no CR/LF translation, no
+//!   signals), 8 data bits, no parity, one stop bit, `CLOCAL | CREAD`, no `CRTSCTS` and no
+//!   `IXON`/`IXOFF` (no hardware or software flow control: `0x11`/`0x13` are payload bytes),
+//!   `VMIN = 1, VTIME = 0` (a read returns as soon as one byte is there). The speed is read
+//!   back after `tcsetattr`, since a driver may accept the call and keep its old rate.
+//!   `O_NONBLOCK` is then cleared and both queues are flushed, so bytes from before the run
+//!   are not taken for replies.
+//! - **Receive.** [`crate::link_stream::StreamRx`], as the pty link: a reader thread and
+//!   bursts ended by an idle gap, here at least [`IDLE_GAP_CHARS`] character times at the
+//!   baud rate (a USB adapter delivers a step's reply in several packets). Adapters with a
+//!   latency timer (FTDI: 16 ms by default, `/sys/bus/usb-serial/devices/ttyUSB0/latency_timer`)
+//!   need `--idle-gap-ms` above it, or the telemetry of a step arrives after its command.
+//! - **Failure.** A port that disappears (USB adapter unplugged, the far end of a pty closed)
+//!   shows as EIO, ENXIO or end of file on the reader, or as its device node vanishing; the
+//!   link then returns [`LinkError::Closed`] naming the port and the cause. A far end that
+//!   stops answering is the session's reply timeout (`RunOptions::timeout`): the session has
+//!   no resends, since a resent sensor frame is refused by the firmware's sequence check.
+//! - **Budget.** [`link_budget`]: the busier direction of a control step must fit the baud
+//!   rate at the scenario's loop rate (8N1: [`BITS_PER_BYTE_8N1`] bits per byte), from the
+//!   protocol's worst-case frame sizes.
+
+use crate::link::{Link, LinkError};
+use crate::link_stream::StreamRx;
+use std::fs::File;
+use std::io::Write;
+use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::os::unix::ffi::OsStrExt;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Bits on the wire per byte at 8N1: start bit, 8 data bits, stop bit.
+pub const BITS_PER_BYTE_8N1: u32 = 10;
+/// Largest number of bytes one control step sends to the vehicle: a sensor frame.
+pub const STEP_BYTES_UP: usize = protocol::MAX_SENSOR_FRAME;
+/// Largest number of bytes one control step receives: the actuator command and telemetry.
+pub const STEP_BYTES_DOWN: usize = protocol::MAX_ACTUATOR_FRAME + protocol::MAX_TELEMETRY_FRAME;
+/// Character times of silence that end a received burst (module docs).
+pub const IDLE_GAP_CHARS: u32 = 32;
+/// Shortest burst idle gap, whatever the baud rate.
+pub const MIN_IDLE_GAP: Duration = crate::link_pty::IDLE_GAP;
+/// Default baud rate (`--baud`).
+pub const DEFAULT_BAUD: u32 = 115_200;
+
+/// The rates termios can set here, baud, with their `speed_t` codes.
+const RATES: &[(u32, libc::speed_t)] = &[
+    (1200, libc::B1200),
+    (2400, libc::B2400),
+    (4800, libc::B4800),
+    (9600, libc::B9600),
+    (19_200, libc::B19200),
+    (38_400, libc::B38400),
+    (57_600, libc::B57600),
+    (115_200, libc::B115200),
+    (230_400, libc::B230400),
+    #[cfg(target_os = "linux")]
+    (460_800, libc::B460800),
+    #[cfg(target_os = "linux")]
+    (500_000, libc::B500000),
+    #[cfg(target_os = "linux")]
+    (576_000, libc::B576000),
+    #[cfg(target_os = "linux")]
+    (921_600, libc::B921600),
+    #[cfg(target_os = "linux")]
+    (1_000_000, libc::B1000000),
+    #[cfg(target_os = "linux")]
+    (1_500_000, libc::B1500000),
+    #[cfg(target_os = "linux")]
+    (2_000_000, libc::B2000000),
+    #[cfg(target_os = "linux")]
+    (3_000_000, libc::B3000000),
+    #[cfg(target_os = "linux")]
+    (4_000_000, libc::B4000000),
+];
+
+/// The baud rates [`SerialLink::open`] accepts, ascending.
+pub fn supported_bauds() -> impl Iterator<Item = u32> {
+    RATES.iter().map(|&(b, _)| b)
+}
+
+fn supported_list() -> String {
+    supported_bauds()
+        .map(|b| b.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Why a serial port could not be opened or used for a scenario.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SerialError {
+    /// `open` failed.
+    #[error("cannot open serial port {}: {source}{hint}", path.display())]
+    Open {
+        /// The port.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+        /// What to do about it, if known.
+        hint: &'static str,
+    },
+    /// The path is not a terminal device.
+    #[error("{} is not a serial port (not a terminal device)", path.display())]
+    NotATerminal {
+        /// The path.
+        path: PathBuf,
+    },
+    /// The baud rate is not one termios can set.
+    #[error(
+        "baud rate {baud} is not supported; supported rates: {}",
+        supported_list()
+    )]
+    UnsupportedBaud {
+        /// The rate asked for.
+        baud: u32,
+    },
+    /// The driver accepted the settings but does not run at the rate asked for.
+    #[error("serial port {} did not take {baud} baud (it reports {actual}); supported rates: {}", path.display(), supported_list())]
+    BaudNotApplied {
+        /// The port.
+        path: PathBuf,
+        /// The rate asked for.
+        baud: u32,
+        /// The rate read back, or "an unknown code".
+        actual: String,
+    },
+    /// A termios or ioctl call failed.
+    #[error("serial port {}: {call} failed: {source}", path.display())]
+    Termios {
+        /// The port.
+        path: PathBuf,
+        /// The call.
+        call: &'static str,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The loop rate needs more than the baud rate carries.
+    #[error(
+        "{baud} baud cannot carry a {rate_hz} Hz loop: the busier direction needs {needed_baud} \
+         baud ({STEP_BYTES_DOWN} B/step down, {STEP_BYTES_UP} B/step up at 8N1); use --baud \
+         {suggested} or a lower control_rate_hz"
+    )]
+    LinkTooSlow {
+        /// The rate asked for.
+        baud: u32,
+        /// The scenario's loop rate, Hz.
+        rate_hz: f64,
+        /// Smallest baud rate that carries the busier direction.
+        needed_baud: u64,
+        /// Smallest supported rate that also fits a lock-step round trip in one period.
+        suggested: String,
+    },
+}
+
+/// How the link uses the port's capacity at a loop rate (from [`link_budget`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkBudget {
+    /// Baud rate.
+    pub baud: u32,
+    /// Loop rate, Hz.
+    pub rate_hz: f64,
+    /// Share of the baud rate the busier direction (vehicle to host) uses, 0..=1.
+    pub busier_share: f64,
+    /// Lock-step round trip (sensor frame up, then the reply down) as a share of the control
+    /// period; above 1 the run is slower than real time on this link.
+    pub round_trip_share: f64,
+}
+
+impl LinkBudget {
+    /// A warning for the operator, when the lock-step round trip does not fit one period.
+    pub fn warning(&self) -> Option<String> {
+        (self.round_trip_share > 1.0).then(|| {
+            format!(
+                "warning: at {} baud a lock-step round trip ({} B) takes {:.0} % of the {} Hz \
+                 period: the run will be slower than real time",
+                self.baud,
+                STEP_BYTES_UP + STEP_BYTES_DOWN,
+                100.0 * self.round_trip_share,
+                self.rate_hz
+            )
+        })
+    }
+}
+
+fn line_bits_per_s(bytes: usize, rate_hz: f64) -> f64 {
+    bytes as f64 * f64::from(BITS_PER_BYTE_8N1) * rate_hz
+}
+
+/// Checks that `baud` carries a control loop at `rate_hz` with the protocol's worst-case
+/// frames ([`STEP_BYTES_UP`], [`STEP_BYTES_DOWN`]): [`SerialError::LinkTooSlow`] if the busier
+/// direction does not fit, else the shares (module docs).
+pub fn link_budget(baud: u32, rate_hz: f64) -> Result<LinkBudget, SerialError> {
+    let busier = line_bits_per_s(STEP_BYTES_UP.max(STEP_BYTES_DOWN), rate_hz);
+    let round_trip = line_bits_per_s(STEP_BYTES_UP + STEP_BYTES_DOWN, rate_hz);
+    let budget = LinkBudget {
+        baud,
+        rate_hz,
+        busier_share: busier / f64::from(baud),
+        round_trip_share: round_trip / f64::from(baud),
+    };
+    if budget.busier_share > 1.0 {
+        let suggested = supported_bauds()
+            .find(|&b| f64::from(b) >= round_trip)
+            .map_or_else(|| "(none supported)".to_string(), |b| b.to_string());
+        return Err(SerialError::LinkTooSlow {
+            baud,
+            rate_hz,
+            needed_baud: busier.ceil() as u64,
+            suggested,
+        });
+    }
+    Ok(budget)
+}
+
+/// How to open a serial port.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SerialOptions {
+    /// Baud rate, one of [`supported_bauds`]; default [`DEFAULT_BAUD`].
+    pub baud: u32,
+    /// Silence that ends a received burst; `None`: [`IDLE_GAP_CHARS`] character times at the
+    /// baud rate, at least [`MIN_IDLE_GAP`].
+    pub idle_gap: Option<Duration>,
+}
+
+impl Default for SerialOptions {
+    fn default() -> Self {
+        Self {
+            baud: DEFAULT_BAUD,
+            idle_gap: None,
+        }
+    }
+}
+
+impl SerialOptions {
+    /// The idle gap in use (see [`SerialOptions::idle_gap`]).
+    pub fn effective_idle_gap(&self) -> Duration {
+        self.idle_gap.unwrap_or_else(|| {
+            let bits = f64::from(IDLE_GAP_CHARS * BITS_PER_BYTE_8N1);
+            Duration::from_secs_f64(bits / f64::from(self.baud.max(1))).max(MIN_IDLE_GAP)
+        })
+    }
+}
+
+/// A board on a serial port (module docs).
+#[derive(Debug)]
+pub struct SerialLink {
+    port: File,
+    rx: StreamRx,
+    path: PathBuf,
+    baud: u32,
+    closed: Option<String>,
+}
+
+fn last_os_error(path: &Path, call: &'static str) -> SerialError {
+    SerialError::Termios {
+        path: path.to_path_buf(),
+        call,
+        source: std::io::Error::last_os_error(),
+    }
+}
+
+/// Opens `path` and sets it to raw 8N1 at `speed` without flow control (module docs).
+fn open_raw(path: &Path, baud: u32, speed: libc::speed_t) -> Result<File, SerialError> {
+    let open_err = |source: std::io::Error| {
+        let hint = match source.raw_os_error() {
+            Some(libc::EACCES) => {
+                " (add the user to the `dialout` group, or check the permissions)"
+            }
+            Some(libc::ENOENT) => " (is the board plugged in? see `ls /dev/ttyUSB* /dev/ttyACM*`)",
+            Some(libc::EBUSY) => " (another program has it open exclusively)",
+            Some(libc::ENXIO | libc::ENODEV) => " (the device node exists but the device is gone)",
+            _ => "",
+        };
+        SerialError::Open {
+            path: path.to_path_buf(),
+            source,
+            hint,
+        }
+    };
+    let c_path = std::ffi::CString::new(path.as_os_str().as_bytes())
+        .map_err(|e| open_err(std::io::Error::new(std::io::ErrorKind::InvalidInput, e)))?;
+    let flags = libc::O_RDWR | libc::O_NOCTTY | libc::O_NONBLOCK | libc::O_CLOEXEC;
+    // SAFETY: a valid NUL-terminated path; the returned descriptor is owned below.
+    let fd = unsafe { libc::open(c_path.as_ptr(), flags) };
+    if fd < 0 {
+        return Err(open_err(std::io::Error::last_os_error()));
+    }
+    // SAFETY: `fd` was just opened and is not owned elsewhere.
+    let fd = unsafe { OwnedFd::from_raw_fd(fd) };
+    let raw = fd.as_raw_fd();
+    // SAFETY: `raw` is an open descriptor for the calls below; `tio` is a plain C struct that
+    // tcgetattr fills completely before it is read.
+    unsafe {
+        if libc::isatty(raw) != 1 {
+            return Err(SerialError::NotATerminal {
+                path: path.to_path_buf(),
+            });
+        }
+        if libc::ioctl(raw, libc::TIOCEXCL) != 0 {
+            return Err(last_os_error(path, "ioctl(TIOCEXCL)"));
+        }
+        let mut tio: libc::termios = std::mem::zeroed();
+        if libc::tcgetattr(raw, &mut tio) != 0 {
+            return Err(last_os_error(path, "tcgetattr"));
+        }
+        libc::cfmakeraw(&mut tio);
+        tio.c_cflag &= !(libc::CSIZE | libc::PARENB | libc::CSTOPB | libc::CRTSCTS);
+        tio.c_cflag |= libc::CS8 | libc::CLOCAL | libc::CREAD;
+        tio.c_iflag &= !(libc::IXON | libc::IXOFF | libc::IXANY);
+        tio.c_cc[libc::VMIN] = 1;
+        tio.c_cc[libc::VTIME] = 0;
+        if libc::cfsetispeed(&mut tio, speed) != 0 || libc::cfsetospeed(&mut tio, speed) != 0 {
+            return Err(SerialError::UnsupportedBaud { baud });
+        }
+        if libc::tcsetattr(raw, libc::TCSANOW, &tio) != 0 {
+            return Err(last_os_error(path, "tcsetattr"));
+        }
+        let mut back: libc::termios = std::mem::zeroed();
+        if libc::tcgetattr(raw, &mut back) != 0 {
+            return Err(last_os_error(path, "tcgetattr"));
+        }
+        let (ispeed, ospeed) = (libc::cfgetispeed(&back), libc::cfgetospeed(&back));
+        if ispeed != speed || ospeed != speed {
+            let actual = RATES.iter().find(|&&(_, s)| s == ospeed).map_or_else(
+                || "an unknown rate code".to_string(),
+                |(b, _)| format!("{b}"),
+            );
+            return Err(SerialError::BaudNotApplied {
+                path: path.to_path_buf(),
+                baud,
+                actual,
+            });
+        }
+        let raw_settings = back.c_lflag & (libc::ICANON | libc::ECHO) == 0
+            && back.c_cflag & libc::CSIZE == libc::CS8
+            && back.c_cflag & (libc::PARENB | libc::CSTOPB | libc::CRTSCTS) == 0;
+        if !raw_settings {
+            return Err(SerialError::Termios {
+                path: path.to_path_buf(),
+                call: "tcsetattr (raw 8N1 read back differently)",
+                source: std::io::Error::other("settings not applied"),
+            });
+        }
+        let fl = libc::fcntl(raw, libc::F_GETFL);
+        if fl < 0 || libc::fcntl(raw, libc::F_SETFL, fl & !libc::O_NONBLOCK) != 0 {
+            return Err(last_os_error(path, "fcntl(clear O_NONBLOCK)"));
+        }
+        if libc::tcflush(raw, libc::TCIOFLUSH) != 0 {
+            return Err(last_os_error(path, "tcflush"));
+        }
+    }
+    Ok(File::from(fd))
+}
+
+impl SerialLink {
+    /// Opens `path` as raw 8N1 at `opts.baud` without flow control (module docs).
+    pub fn open(path: &Path, opts: &SerialOptions) -> Result<Self, SerialError> {
+        let speed = RATES
+            .iter()
+            .find(|&&(b, _)| b == opts.baud)
+            .map(|&(_, s)| s)
+            .ok_or(SerialError::UnsupportedBaud { baud: opts.baud })?;
+        let port = open_raw(path, opts.baud, speed)?;
+        let reader = port.try_clone().map_err(|source| SerialError::Termios {
+            path: path.to_path_buf(),
+            call: "dup",
+            source,
+        })?;
+        let label = format!("serial port {}", path.display());
+        Ok(Self {
+            rx: StreamRx::spawn(reader, &label, opts.effective_idle_gap()),
+            port,
+            path: path.to_path_buf(),
+            baud: opts.baud,
+            closed: None,
+        })
+    }
+
+    /// The port's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The baud rate in use.
+    pub fn baud(&self) -> u32 {
+        self.baud
+    }
+
+    fn closed(&mut self, cause: &str) -> LinkError {
+        let why = self.closed.get_or_insert_with(|| {
+            format!("{cause}: the port disappeared (unplugged?) or its far end closed")
+        });
+        LinkError::Closed(why.clone())
+    }
+}
+
+impl Link for SerialLink {
+    fn send(&mut self, bytes: &[u8]) -> Result<(), LinkError> {
+        if let Some(why) = &self.closed {
+            return Err(LinkError::Closed(why.clone()));
+        }
+        match self.port.write_all(bytes) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                let cause = format!("serial port {}: write failed: {e}", self.path.display());
+                Err(self.closed(&cause))
+            }
+        }
+    }
+
+    fn recv(&mut self, out: &mut Vec<u8>, timeout: Duration) -> Result<usize, LinkError> {
+        if let Some(why) = &self.closed {
+            return Err(LinkError::Closed(why.clone()));
+        }
+        let path = &self.path;
+        // A vanished device node (a USB adapter unplugged, a pty whose master closed).
+        let mut alive =
+            || (!path.exists()).then(|| format!("serial port {} no longer exists", path.display()));
+        match self.rx.recv(out, timeout, &mut alive) {
+            Ok(n) => Ok(n),
+            Err(why) => Err(self.closed(&why)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_case_study_rate_fits_115200_but_not_9600() {
+        let b = link_budget(115_200, 10.0).expect("fits");
+        // 111 B down per step at 10 bits per byte and 10 Hz: 11,100 bit/s.
+        let down = (protocol::MAX_ACTUATOR_FRAME + protocol::MAX_TELEMETRY_FRAME) as f64;
+        assert!((b.busier_share - down * 100.0 / 115_200.0).abs() < 1e-12);
+        assert!(b.warning().is_none());
+        let e = link_budget(9600, 10.0).expect_err("too slow").to_string();
+        assert!(e.contains("9600 baud cannot carry a 10 Hz loop"), "{e}");
+        assert!(e.contains("--baud 19200"), "{e}");
+    }
+
+    #[test]
+    fn a_round_trip_longer_than_the_period_warns() {
+        // 19,200 baud at 15 Hz: the busier direction fits (87 %), the round trip (138 %) does not.
+        let b = link_budget(19_200, 15.0).expect("busier direction fits");
+        assert!(b.busier_share <= 1.0 && b.round_trip_share > 1.0, "{b:?}");
+        assert!(b
+            .warning()
+            .is_some_and(|w| w.contains("slower than real time")));
+    }
+
+    #[test]
+    fn idle_gap_scales_with_the_baud_rate() {
+        let at = |baud| SerialOptions {
+            baud,
+            idle_gap: None,
+        };
+        assert_eq!(at(4_000_000).effective_idle_gap(), MIN_IDLE_GAP);
+        let slow = at(9600).effective_idle_gap().as_secs_f64();
+        assert!((slow - 320.0 / 9600.0).abs() < 1e-9, "{slow}");
+    }
+
+    #[test]
+    fn an_unsupported_rate_lists_the_supported_ones() {
+        let e = SerialLink::open(
+            Path::new("/dev/null"),
+            &SerialOptions {
+                baud: 12_345,
+                idle_gap: None,
+            },
+        )
+        .expect_err("12345 baud");
+        let msg = e.to_string();
+        assert!(
+            matches!(e, SerialError::UnsupportedBaud { baud: 12_345 }),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("9600, 19200") && msg.contains("115200"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn a_file_that_is_not_a_terminal_is_refused() {
+        let e = SerialLink::open(Path::new("/dev/null"), &SerialOptions::default())
+            .expect_err("/dev/null is no tty");
+        assert!(matches!(e, SerialError::NotATerminal { .. }), "{e}");
+    }
+}
