@@ -28,10 +28,12 @@
 use crate::link::{Link, LinkError};
 use crate::link_stream::StreamRx;
 use std::fs::File;
-use std::io::Write;
+use std::io::{Read, Write};
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
 use std::os::unix::ffi::OsStrExt;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// Bits on the wire per byte at 8N1: start bit, 8 data bits, stop bit.
@@ -254,6 +256,53 @@ pub struct SerialLink {
     path: PathBuf,
     baud: u32,
     closed: Option<String>,
+    /// Tells the reader thread to let go of its descriptor when the link is dropped.
+    stop: Arc<AtomicBool>,
+}
+
+impl Drop for SerialLink {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+/// How often the reader thread checks whether the link was dropped.
+const STOP_POLL_MS: libc::c_int = 50;
+
+/// The reader thread's end of the port: a blocking read that gives up (end of file) within
+/// [`STOP_POLL_MS`] of the link being dropped, so the port is really closed then (a pty's
+/// other end sees the hang-up; `TIOCEXCL` is released for the next opener).
+struct StoppableReader {
+    port: File,
+    stop: Arc<AtomicBool>,
+}
+
+impl Read for StoppableReader {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        loop {
+            if self.stop.load(Ordering::Relaxed) {
+                return Ok(0);
+            }
+            let mut pfd = libc::pollfd {
+                fd: self.port.as_raw_fd(),
+                events: libc::POLLIN,
+                revents: 0,
+            };
+            // SAFETY: one valid pollfd for an open descriptor.
+            let r = unsafe { libc::poll(&mut pfd, 1, STOP_POLL_MS) };
+            if r < 0 {
+                let e = std::io::Error::last_os_error();
+                if e.kind() == std::io::ErrorKind::Interrupted {
+                    continue;
+                }
+                return Err(e);
+            }
+            // Readable, or hung up / in error: the read says which (bytes, EOF or EIO).
+            if r > 0 {
+                return self.port.read(buf);
+            }
+        }
+    }
 }
 
 fn last_os_error(path: &Path, call: &'static str) -> SerialError {
@@ -372,13 +421,33 @@ impl SerialLink {
             source,
         })?;
         let label = format!("serial port {}", path.display());
+        let stop = Arc::new(AtomicBool::new(false));
+        let reader = StoppableReader {
+            port: reader,
+            stop: stop.clone(),
+        };
         Ok(Self {
             rx: StreamRx::spawn(reader, &label, opts.effective_idle_gap()),
             port,
             path: path.to_path_buf(),
             baud: opts.baud,
             closed: None,
+            stop,
         })
+    }
+
+    /// Checks the baud rate, then that it carries a loop at `rate_hz` ([`link_budget`]), then
+    /// opens the port: what `host-sim run --link serial:PATH` does before a run.
+    pub fn open_for_rate(
+        path: &Path,
+        opts: &SerialOptions,
+        rate_hz: f64,
+    ) -> Result<(Self, LinkBudget), SerialError> {
+        if !supported_bauds().any(|b| b == opts.baud) {
+            return Err(SerialError::UnsupportedBaud { baud: opts.baud });
+        }
+        let budget = link_budget(opts.baud, rate_hz)?;
+        Ok((Self::open(path, opts)?, budget))
     }
 
     /// The port's path.

@@ -17,6 +17,27 @@ struct Cli {
     cmd: Cmd,
 }
 
+/// Where the firmware runs (`--link`).
+#[derive(Clone, Debug)]
+enum LinkChoice {
+    InProcess,
+    Pty,
+    Serial(PathBuf),
+}
+
+fn parse_link(s: &str) -> Result<LinkChoice, String> {
+    match s {
+        "in-process" => Ok(LinkChoice::InProcess),
+        "pty" => Ok(LinkChoice::Pty),
+        _ => match s.strip_prefix("serial:") {
+            Some(p) if !p.is_empty() => Ok(LinkChoice::Serial(PathBuf::from(p))),
+            _ => Err(format!(
+                "`{s}`: expected in-process, pty or serial:PATH (e.g. serial:/dev/ttyUSB0)"
+            )),
+        },
+    }
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run one scenario (default: the paper's HUGIN case study) and write the report.
@@ -29,10 +50,21 @@ enum Cmd {
         /// Also write the raw link bytes to link-up.bin and link-down.bin.
         #[arg(long)]
         capture: bool,
-        /// Where the firmware runs: in this process, or on the emulated board
-        /// (qemu-system-arm -M mps2-an386, UART0 on a pty; needs --firmware).
-        #[arg(long, default_value = "in-process", value_parser = ["in-process", "pty"])]
-        link: String,
+        /// Where the firmware runs: `in-process`; `pty`, the emulated board (qemu-system-arm
+        /// -M mps2-an386, UART0 on a pty; needs --firmware); or `serial:PATH`, a board on a
+        /// serial port (e.g. serial:/dev/ttyUSB0; raw 8N1 at --baud, no flow control).
+        #[arg(long, default_value = "in-process", value_parser = parse_link)]
+        link: LinkChoice,
+        /// Baud rate for --link serial:PATH; must carry the scenario's loop rate.
+        #[arg(long, default_value_t = host_sim::link_serial::DEFAULT_BAUD)]
+        baud: u32,
+        /// Silence that ends a received burst on --link serial:PATH, ms (default: 32
+        /// character times, at least 1 ms; raise it above a USB adapter's latency timer).
+        #[arg(long)]
+        idle_gap_ms: Option<f64>,
+        /// Reply timeout per request and per lock-step exchange, s.
+        #[arg(long, default_value_t = 2.0)]
+        timeout_s: f64,
         /// Board ELF for --link pty (built by `cargo board`).
         #[arg(
             long,
@@ -110,8 +142,15 @@ fn main() -> Result<()> {
             out,
             capture,
             link,
+            baud,
+            idle_gap_ms,
+            timeout_s,
             firmware,
         } => {
+            anyhow::ensure!(
+                timeout_s.is_finite() && timeout_s > 0.0 && timeout_s <= 3600.0,
+                "--timeout-s {timeout_s} is out of range (0, 3600]"
+            );
             let s = match scenario {
                 Some(p) => Scenario::load(&p)?,
                 None => Scenario::case_study()?,
@@ -124,23 +163,32 @@ fn main() -> Result<()> {
             bar.set_message(s.name.clone());
             let opts = RunOptions {
                 capture,
-                ..RunOptions::default()
+                timeout: std::time::Duration::from_secs_f64(timeout_s),
             };
             let started = std::time::Instant::now();
             let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
-            let outp = if link == "pty" {
-                let board = host_sim::link_pty::PtyLink::spawn(&firmware)?;
-                bar.println(format!(
-                    "firmware on QEMU mps2-an386, UART0 on {}",
-                    board.pty_path().display()
-                ));
-                host_sim::runner::run(&s, board, &opts, &mut progress)?
-            } else {
-                run_in_process(&s, &opts, &mut progress)?
+            let outp = match &link {
+                LinkChoice::Pty => {
+                    let board = host_sim::link_pty::PtyLink::spawn(&firmware)?;
+                    bar.println(format!(
+                        "firmware on QEMU mps2-an386, UART0 on {}",
+                        board.pty_path().display()
+                    ));
+                    host_sim::runner::run(&s, board, &opts, &mut progress)?
+                }
+                LinkChoice::Serial(path) => run_serial(&s, path, baud, idle_gap_ms, &opts, &bar)?,
+                LinkChoice::InProcess => run_in_process(&s, &opts, &mut progress)?,
             };
             bar.finish();
             let wall = started.elapsed().as_secs_f64();
             println!("{}", print_table(&outp.summary));
+            let steps = outp.samples.len().max(1) as f64;
+            let (up, down) = outp.bytes_up_down;
+            println!(
+                "link: {:.1} B/step up, {:.1} B/step down (incl. setup)",
+                up as f64 / steps,
+                down as f64 / steps
+            );
             let sim = outp.samples.last().map_or(0.0, |x| x.t_s);
             println!(
                 "simulated {sim:.1} s in {wall:.3} s wall ({:.0}x real time)",
@@ -159,4 +207,50 @@ fn main() -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(unix)]
+fn run_serial(
+    s: &Scenario,
+    path: &std::path::Path,
+    baud: u32,
+    idle_gap_ms: Option<f64>,
+    opts: &RunOptions,
+    bar: &ProgressBar,
+) -> Result<host_sim::runner::RunOutput> {
+    use host_sim::link_serial::{SerialLink, SerialOptions};
+    let idle_gap = match idle_gap_ms {
+        Some(ms) if ms.is_finite() && ms > 0.0 && ms <= 1000.0 => {
+            Some(std::time::Duration::from_secs_f64(ms / 1000.0))
+        }
+        Some(ms) => anyhow::bail!("--idle-gap-ms {ms} is out of range (0, 1000]"),
+        None => None,
+    };
+    let serial = SerialOptions { baud, idle_gap };
+    let (port, budget) = SerialLink::open_for_rate(path, &serial, s.control_rate_hz)?;
+    bar.println(format!(
+        "board on {} at {baud} baud 8N1: the busier direction uses {:.0} % of it at {} Hz, a \
+         lock-step round trip {:.0} % of the period",
+        path.display(),
+        100.0 * budget.busier_share,
+        s.control_rate_hz,
+        100.0 * budget.round_trip_share
+    ));
+    if let Some(w) = budget.warning() {
+        bar.println(w);
+    }
+    let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
+    host_sim::runner::run(s, port, opts, &mut progress)
+}
+
+#[cfg(not(unix))]
+fn run_serial(
+    _: &Scenario,
+    _: &std::path::Path,
+    _: u32,
+    _: Option<f64>,
+    _: &RunOptions,
+    _: &ProgressBar,
+) -> Result<host_sim::runner::RunOutput> {
+    anyhow::bail!("--link serial:PATH needs a Unix host (termios)")
 }

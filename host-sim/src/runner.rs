@@ -68,8 +68,8 @@ pub fn vehicles(s: &Scenario) -> Result<(VehicleParams, VehicleParams)> {
     Ok((nominal, truth))
 }
 
-/// The firmware as it would boot on a board, with the scenario's nominal vehicle.
-pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
+/// The firmware's link end as it would boot on a board, with the scenario's nominal vehicle.
+pub fn firmware_link(s: &Scenario) -> Result<FirmwareLink> {
     let (nominal, _) = vehicles(s)?;
     let cfg = AutopilotConfig {
         loop_period_s: s.period_s() as f32,
@@ -77,7 +77,12 @@ pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
     };
     let ap = Autopilot::new(nominal, cfg, DEFAULT_TUNING)
         .map_err(|e| anyhow::anyhow!("firmware rejected the vehicle or default tuning: {e:?}"))?;
-    Ok(InProcessLink::new(FirmwareLink::new(ap)))
+    Ok(FirmwareLink::new(ap))
+}
+
+/// [`firmware_link`] behind the in-process byte pipes.
+pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
+    Ok(InProcessLink::new(firmware_link(s)?))
 }
 
 /// Runs a scenario against the firmware in this process. The in-process firmware answers

@@ -1,0 +1,298 @@
+//! host-sim's serial-port link (`host_sim::link_serial`, `--link serial:PATH --baud N`)
+//! against a board on the other end of a pseudo-terminal pair: the test opens the pty master,
+//! runs the firmware's `FirmwareLink` on a thread over it (as a board's UART loop does), and
+//! hands host-sim the slave path, so the link's termios set-up, receive thread and failure
+//! handling are exercised without hardware.
+#![cfg(target_os = "linux")]
+
+use std::fs::File;
+use std::io::{Read, Write};
+use std::os::fd::{FromRawFd, OwnedFd};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::mpsc::{self, Receiver, Sender};
+use std::sync::Arc;
+use std::thread;
+use std::time::{Duration, Instant};
+
+use firmware::link::FirmwareLink;
+use host_sim::link::LinkError;
+use host_sim::link_serial::{SerialError, SerialLink, SerialOptions};
+use host_sim::runner::{firmware_link, run, run_in_process, RunOptions};
+use host_sim::scenario::Scenario;
+use host_sim::session::SessionError;
+
+/// The fake board's behaviour, switched by the test mid-run.
+const ANSWER: u8 = 0;
+/// Stop reading and answering, keep the port open (a hung board).
+const STALL: u8 = 1;
+/// Close the port (the board or its adapter went away).
+const CLOSE: u8 = 2;
+
+/// A new pty pair: the master (the board's end) and the slave's path (host-sim's end). The
+/// slave is not opened here, so when host-sim closes it the master sees the hang-up.
+fn pty_pair() -> (File, PathBuf) {
+    // SAFETY: plain libc calls on a descriptor owned below; ptsname_r writes at most
+    // `buf.len()` bytes including the NUL.
+    unsafe {
+        let fd = libc::posix_openpt(libc::O_RDWR | libc::O_NOCTTY | libc::O_CLOEXEC);
+        assert!(fd >= 0, "posix_openpt: {}", std::io::Error::last_os_error());
+        let master = OwnedFd::from_raw_fd(fd);
+        assert_eq!(libc::grantpt(fd), 0, "grantpt");
+        assert_eq!(libc::unlockpt(fd), 0, "unlockpt");
+        let mut buf = [0 as libc::c_char; 128];
+        assert_eq!(
+            libc::ptsname_r(fd, buf.as_mut_ptr(), buf.len()),
+            0,
+            "ptsname_r"
+        );
+        let path = std::ffi::CStr::from_ptr(buf.as_ptr())
+            .to_string_lossy()
+            .into_owned();
+        (File::from(master), PathBuf::from(path))
+    }
+}
+
+/// The board: the firmware on a thread over the pty master.
+struct PtyBoard {
+    mode: Arc<AtomicU8>,
+    /// When the board stopped answering or closed the port.
+    switched: Receiver<Instant>,
+    /// The firmware, once the host has closed its end (or the board stopped).
+    done: Receiver<FirmwareLink>,
+    /// Lets a stalled board go.
+    release: Sender<()>,
+}
+
+impl PtyBoard {
+    /// Starts the board on `master`. Call after host-sim has opened the slave: a pty master
+    /// reads EIO while no slave is open.
+    fn start(mut master: File, mut fw: FirmwareLink) -> Self {
+        let mode = Arc::new(AtomicU8::new(ANSWER));
+        let (switched_tx, switched) = mpsc::channel();
+        let (done_tx, done) = mpsc::channel();
+        let (release, release_rx) = mpsc::channel::<()>();
+        let m = mode.clone();
+        thread::spawn(move || {
+            let boot = Instant::now();
+            let mut buf = [0u8; 256];
+            let mut replies = Vec::new();
+            loop {
+                // EIO or end of file: host-sim closed its end.
+                let n = match master.read(&mut buf) {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => n,
+                };
+                match m.load(Ordering::Relaxed) {
+                    STALL => {
+                        let _ = switched_tx.send(Instant::now());
+                        let _ = release_rx.recv();
+                        break;
+                    }
+                    CLOSE => {
+                        let _ = switched_tx.send(Instant::now());
+                        drop(master);
+                        let _ = done_tx.send(fw);
+                        return;
+                    }
+                    _ => {}
+                }
+                let now_ms = u32::try_from(boot.elapsed().as_millis()).unwrap_or(u32::MAX);
+                replies.clear();
+                fw.tick(now_ms, &mut replies).unwrap();
+                fw.on_bytes(&buf[..n], &mut replies).unwrap();
+                // One write per step's replies, as a UART DMA transfer would send them.
+                if !replies.is_empty() && master.write_all(&replies).is_err() {
+                    break;
+                }
+            }
+            let _ = done_tx.send(fw);
+        });
+        Self {
+            mode,
+            switched,
+            done,
+            release,
+        }
+    }
+
+    /// The firmware after the run, waited for a bounded time.
+    fn finish(self) -> FirmwareLink {
+        let _ = self.release.send(());
+        self.done
+            .recv_timeout(Duration::from_secs(10))
+            .expect("the board thread ends once host-sim closes its end of the pty")
+    }
+}
+
+fn opts_115200() -> SerialOptions {
+    SerialOptions {
+        baud: 115_200,
+        idle_gap: None,
+    }
+}
+
+/// Host-sim's serial link on the slave, and the board started on the master.
+fn board_and_link(s: &Scenario) -> (PtyBoard, SerialLink) {
+    let (master, slave) = pty_pair();
+    let (link, budget) = SerialLink::open_for_rate(&slave, &opts_115200(), s.control_rate_hz)
+        .unwrap_or_else(|e| panic!("opening {}: {e}", slave.display()));
+    assert!(budget.busier_share < 1.0, "{budget:?}");
+    let board = PtyBoard::start(master, firmware_link(s).unwrap());
+    (board, link)
+}
+
+#[test]
+fn case_study_over_a_pty_serial_link_matches_in_process() {
+    let s = Scenario::case_study().unwrap();
+    let reference = run_in_process(&s, &RunOptions::default(), &mut |_| {}).unwrap();
+    let (board, link) = board_and_link(&s);
+    let serial = run(&s, link, &RunOptions::default(), &mut |_| {}).unwrap();
+    let fw = board.finish();
+
+    // The same firmware code and the same host code on both sides of the same protocol: the
+    // run must be identical, not just close.
+    assert_eq!(serial.samples.len(), reference.samples.len());
+    for (k, (a, b)) in reference.samples.iter().zip(&serial.samples).enumerate() {
+        assert!(
+            a.rpm.to_bits() == b.rpm.to_bits()
+                && a.delta_d_rad.to_bits() == b.delta_d_rad.to_bits()
+                && a.delta_s_rad.to_bits() == b.delta_s_rad.to_bits(),
+            "step {k}: in-process {a:?} vs serial {b:?}"
+        );
+    }
+    assert_eq!(
+        serde_json::to_value(&serial.summary).unwrap(),
+        serde_json::to_value(&reference.summary).unwrap()
+    );
+    // Raw mode: no byte was echoed, translated or swallowed by a line discipline, so both
+    // receivers accepted every frame and dropped none.
+    let host = serial.host_counters;
+    let vehicle = fw.counters();
+    let dropped = |c: protocol::LinkCounters| {
+        c.crc_errors + c.cobs_errors + c.decode_errors + c.overflow_errors
+    };
+    assert_eq!(
+        (dropped(host), dropped(vehicle)),
+        (0, 0),
+        "{host:?} {vehicle:?}"
+    );
+    assert_eq!(host.frames_ok, reference.host_counters.frames_ok);
+    assert_eq!(serial.bytes_up_down, reference.bytes_up_down);
+    assert!(fw.autopilot.shutdown_requested());
+}
+
+#[test]
+fn unsupported_baud_is_a_clear_error() {
+    let (_master, slave) = pty_pair();
+    let e = SerialLink::open(
+        &slave,
+        &SerialOptions {
+            baud: 100_000,
+            idle_gap: None,
+        },
+    )
+    .expect_err("100000 baud is no termios rate");
+    let msg = e.to_string();
+    assert!(
+        matches!(e, SerialError::UnsupportedBaud { baud: 100_000 }),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("100000") && msg.contains("57600, 115200, 230400"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_baud_rate_too_low_for_the_loop_rate_is_refused_before_opening() {
+    let s = Scenario::case_study().unwrap();
+    let e = SerialLink::open_for_rate(
+        std::path::Path::new("/nonexistent/tty"),
+        &SerialOptions {
+            baud: 9600,
+            idle_gap: None,
+        },
+        s.control_rate_hz,
+    )
+    .expect_err("9600 baud cannot carry the 10 Hz case study");
+    assert!(
+        matches!(e, SerialError::LinkTooSlow { baud: 9600, .. }),
+        "{e}"
+    );
+}
+
+#[test]
+fn far_end_closing_mid_run_is_a_clear_error_before_the_timeout() {
+    let s = Scenario::case_study().unwrap();
+    let (board, link) = board_and_link(&s);
+    let path = link.path().to_path_buf();
+    let opts = RunOptions {
+        timeout: Duration::from_secs(2),
+        ..RunOptions::default()
+    };
+    let mode = board.mode.clone();
+    let result = run(&s, link, &opts, &mut |f| {
+        if f >= 0.1 {
+            mode.store(CLOSE, Ordering::Relaxed);
+        }
+    });
+    let e = result.expect_err("a run whose far end closed must fail");
+    let closed_at = board
+        .switched
+        .try_recv()
+        .expect("the board closed the port");
+    let noticed = closed_at.elapsed();
+    let msg = format!("{e:#}");
+    println!("noticed after {noticed:?}: {msg}");
+    assert!(
+        matches!(
+            e.downcast_ref::<SessionError>(),
+            Some(SessionError::Link(LinkError::Closed(_)))
+        ),
+        "a closed port is a link error, not a timeout: {msg}"
+    );
+    assert!(msg.contains(&path.display().to_string()), "{msg}");
+    assert!(
+        msg.contains("disappeared") || msg.contains("far end"),
+        "{msg}"
+    );
+    assert!(
+        noticed < opts.timeout,
+        "the closure was noticed only after {noticed:?}"
+    );
+    board.finish();
+}
+
+#[test]
+fn stalled_far_end_is_reported_within_the_timeout() {
+    let s = Scenario::case_study().unwrap();
+    let (board, link) = board_and_link(&s);
+    let opts = RunOptions {
+        timeout: Duration::from_millis(500),
+        ..RunOptions::default()
+    };
+    let mode = board.mode.clone();
+    let result = run(&s, link, &opts, &mut |f| {
+        if f >= 0.1 {
+            mode.store(STALL, Ordering::Relaxed);
+        }
+    });
+    let e = result.expect_err("a run whose board stopped answering must fail");
+    let stalled_at = board.switched.try_recv().expect("the board stalled");
+    let noticed = stalled_at.elapsed();
+    println!("noticed after {noticed:?}: {e:#}");
+    match e.downcast_ref::<SessionError>() {
+        Some(SessionError::Timeout { what, timeout, .. }) => {
+            assert_eq!((*what, *timeout), ("actuator command", opts.timeout));
+        }
+        other => panic!("expected a reply timeout, got {other:?}: {e:#}"),
+    }
+    // Reported once the reply timeout ran out (the session's deadline starts just before the
+    // board saw the frame), not much later.
+    assert!(
+        noticed < opts.timeout + Duration::from_secs(1),
+        "the stall was reported only after {noticed:?}"
+    );
+    board.finish();
+}
