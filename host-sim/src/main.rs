@@ -228,17 +228,20 @@ fn run_serial(
     };
     let serial = SerialOptions { baud, idle_gap };
     let (port, budget) = SerialLink::open_for_rate(path, &serial, s.control_rate_hz)?;
-    bar.println(format!(
-        "board on {} at {baud} baud 8N1: the busier direction uses {:.0} % of it at {} Hz, a \
-         lock-step round trip {:.0} % of the period",
-        path.display(),
-        100.0 * budget.busier_share,
-        s.control_rate_hz,
-        100.0 * budget.round_trip_share
-    ));
-    if let Some(w) = budget.warning() {
-        bar.println(w);
-    }
+    // On stderr even when the progress bar is hidden (no terminal).
+    bar.suspend(|| {
+        eprintln!(
+            "board on {} at {baud} baud 8N1: the busier direction uses {:.0} % of it at {} Hz, \
+             a lock-step round trip {:.0} % of the period",
+            path.display(),
+            100.0 * budget.busier_share,
+            s.control_rate_hz,
+            100.0 * budget.round_trip_share
+        );
+        if let Some(w) = budget.warning() {
+            eprintln!("{w}");
+        }
+    });
     let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
     host_sim::runner::run(s, port, opts, &mut progress)
 }

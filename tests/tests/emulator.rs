@@ -314,3 +314,81 @@ fn stalled_link_puts_the_board_into_failsafe_in_board_time() {
     assert!(after >= stale, "watchdog fired after only {after:?}");
     session.command(Cmd::Shutdown).unwrap().unwrap();
 }
+
+/// QEMU started by hand on the board image with UART0 on a pty, as an operator would before
+/// `host-sim run --link serial:/dev/pts/N`: the child and the pty path, after the board's
+/// ready line.
+fn qemu_on_a_pty(elf: &Path) -> (std::process::Child, PathBuf) {
+    use std::io::BufRead;
+    use std::process::Stdio;
+    let mut child = Command::new("qemu-system-arm")
+        .args(["-M", "mps2-an386", "-display", "none", "-monitor", "none"])
+        .args(["-semihosting-config", "enable=on,target=native"])
+        .args(["-serial", "pty", "-kernel"])
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("qemu-system-arm starts");
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    for stream in [
+        Box::new(child.stdout.take().unwrap()) as Box<dyn std::io::Read + Send>,
+        Box::new(child.stderr.take().unwrap()),
+    ] {
+        let tx = tx.clone();
+        std::thread::spawn(move || {
+            for line in std::io::BufReader::new(stream)
+                .lines()
+                .map_while(Result::ok)
+            {
+                let _ = tx.send(line);
+            }
+        });
+    }
+    let (mut pty, mut ready) = (None, false);
+    while pty.is_none() || !ready {
+        let line = rx
+            .recv_timeout(Duration::from_secs(10))
+            .expect("QEMU reports its pty and the board its ready line within 10 s");
+        if let Some(rest) = line.split("char device redirected to ").nth(1) {
+            pty = rest.split_whitespace().next().map(PathBuf::from);
+        }
+        ready |= line.contains(host_sim::link_pty::READY_LINE);
+    }
+    (child, pty.unwrap())
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and `cargo board`; CI: cargo test -p integration-tests --test emulator -- --ignored"]
+fn serial_link_drives_the_board_image_like_the_pty_link() {
+    use host_sim::link_serial::{SerialLink, SerialOptions};
+    let elf = board_image();
+    let s = Scenario::case_study().unwrap();
+    let reference = run_in_process(&s, &RunOptions::default(), &mut |_| {}).unwrap();
+    let (mut qemu, pty) = qemu_on_a_pty(&elf);
+    let (link, _) =
+        SerialLink::open_for_rate(&pty, &SerialOptions::default(), s.control_rate_hz).unwrap();
+    let serial = run(&s, link, &RunOptions::default(), &mut |_| {});
+    // The board exits through semihosting after the Shutdown ack; kill it if the run failed.
+    if serial.is_err() {
+        let _ = qemu.kill();
+    }
+    let status = qemu.wait().unwrap();
+    let serial = serial.unwrap();
+    assert!(status.success(), "board exit after Shutdown: {status}");
+    assert_eq!(serial.samples.len(), reference.samples.len());
+    let mut worst = (0.0, String::from("(all identical)"));
+    compare(
+        "summary",
+        &serde_json::to_value(&reference.summary).unwrap(),
+        &serde_json::to_value(&serial.summary).unwrap(),
+        &mut worst,
+    );
+    println!(
+        "case study over the serial link on {}: largest relative summary difference {:.2e} at {}",
+        pty.display(),
+        worst.0,
+        worst.1
+    );
+}

@@ -63,10 +63,15 @@ impl Line {
         self
     }
 
-    /// Writes the line and a newline to the semihosting console (best effort).
+    /// Writes the line and a newline to the semihosting console (best effort): its stdout,
+    /// or with the `defmt` feature its stderr, since stdout then carries defmt frames.
     pub fn print(mut self) {
         self.byte(b'\n');
-        if let Ok(mut out) = hio::hstdout() {
+        #[cfg(not(feature = "defmt"))]
+        let out = hio::hstdout();
+        #[cfg(feature = "defmt")]
+        let out = hio::hstderr();
+        if let Ok(mut out) = out {
             let _ = out.write_all(self.buf.get(..self.len).unwrap_or(&[]));
         }
     }

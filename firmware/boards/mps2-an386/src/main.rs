@@ -20,6 +20,9 @@
 //!   ([`log`]), which keeps 11-13 KiB of formatting code out of the image (budget.toml).
 //! - **Stack.** Painted at boot and scanned on Shutdown ([`stack`]): the console line
 //!   `stack_peak_bytes=N` is the high-water mark the emulator test checks against budget.toml.
+//! - **defmt** (feature `defmt`, not in the default image): mode changes, failsafe reasons
+//!   and link counters as defmt frames on the semihosting stdout (`events`); the text lines
+//!   move to the semihosting stderr, so host-sim's pty link still sees its ready line.
 #![no_std]
 #![no_main]
 #![deny(
@@ -29,9 +32,15 @@
     clippy::indexing_slicing
 )]
 
+#[cfg(feature = "defmt")]
+mod events;
 mod log;
 mod stack;
 mod uart;
+
+// The defmt global logger: frames go to the semihosting stdout.
+#[cfg(feature = "defmt")]
+use defmt_semihosting as _;
 
 use core::panic::PanicInfo;
 use core::sync::atomic::{AtomicU32, Ordering};
@@ -71,6 +80,9 @@ fn now_ms() -> u32 {
     BOARD_MS.load(Ordering::Relaxed)
 }
 
+#[cfg(feature = "defmt")]
+defmt::timestamp!("{=u32:ms}", now_ms());
+
 #[entry]
 fn main() -> ! {
     // First, before anything else uses the stack below main's frame (SysTick is not running
@@ -100,6 +112,8 @@ fn main() -> ! {
         .num(now_ms())
         .str(" ms)")
         .print();
+    #[cfg(feature = "defmt")]
+    let mut events = events::Events::new(&link, now_ms());
 
     let mut rx = [0u8; 64];
     let mut encode_errors = 0u32;
@@ -120,12 +134,16 @@ fn main() -> ! {
         if link.tick(now, &mut uart).is_err() {
             encode_errors = encode_errors.saturating_add(1);
         }
+        #[cfg(feature = "defmt")]
+        events.poll(&link, now);
         if link.autopilot.shutdown_requested() {
             let at = *shutdown_at.get_or_insert(now);
             if now.wrapping_sub(at) >= SHUTDOWN_DRAIN_MS {
                 // Scanned before the log lines below use any stack, so the figure is the
                 // run's: boot, parameter upload (gain synthesis), mission, every step.
                 let peak = stack::peak_bytes();
+                #[cfg(feature = "defmt")]
+                events.shutdown(&link, encode_errors, peak);
                 let c = link.counters();
                 Line::new()
                     .str("mps2-an386: shutdown at ")
