@@ -515,7 +515,7 @@ mod tests {
 
     #[test]
     fn a_round_trip_longer_than_the_period_warns() {
-        // 19,200 baud at 15 Hz: the busier direction fits (87 %), the round trip (138 %) does not.
+        // 19,200 baud at 15 Hz: the busier direction fits (87 %), the round trip (148 %) does not.
         let b = link_budget(19_200, 15.0).expect("busier direction fits");
         assert!(b.busier_share <= 1.0 && b.round_trip_share > 1.0, "{b:?}");
         assert!(b
