@@ -215,7 +215,9 @@ pub fn run<L: Link>(
             last_tel = tel;
         }
         let state = *plant.state();
-        samples.push(sample(t, &state, &plant, &cmd, tel.as_ref(), &legs));
+        // A step whose telemetry was lost or late keeps the last reported leg (not leg 0).
+        let leg = last_tel.as_ref().map_or(0, |t| usize::from(t.active_leg));
+        samples.push(sample(t, &state, &plant, &cmd, tel.as_ref(), leg, &legs));
         plant.step(&(&cmd).into(), dt)?;
         if k % 50 == 0 {
             progress(t / s.duration_s);
@@ -258,9 +260,9 @@ fn sample(
     plant: &Plant,
     cmd: &protocol::ActuatorCommand,
     tel: Option<&Telemetry>,
+    leg_index: usize,
     legs: &[Option<LegFrame>],
 ) -> Sample {
-    let leg_index = tel.map_or(0, |t| usize::from(t.active_leg));
     // Truth path errors on the vehicle's active leg (the firmware's own view is in telemetry).
     let pos = [x.eta[0] as f32, x.eta[1] as f32, x.eta[2] as f32];
     let e = legs
@@ -301,6 +303,6 @@ fn sample(
         sigma2: tv(|t| t.sliding[1]),
         mode: mode_code(cmd.mode),
         status: cmd.status,
-        active_leg: tel.map_or(0, |t| t.active_leg),
+        active_leg: u8::try_from(leg_index).unwrap_or(u8::MAX),
     }
 }

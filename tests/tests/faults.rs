@@ -409,3 +409,86 @@ fn nan_infinite_and_out_of_range_sensor_values_never_reach_an_actuator() {
     println!("y {y:?}\nz {z:?}");
     assert!(y.final_abs_m < 0.1 && z.final_abs_m < 0.1, "{y:?} {z:?}");
 }
+
+/// Drops the telemetry of every third step on the way back (the actuator command still
+/// arrives): what a late telemetry frame looks like to the runner over a slow link.
+struct TelemetryLoss {
+    inner: InProcessLink,
+    decoder: protocol::HostDecoder,
+    replies: u32,
+}
+
+impl Link for TelemetryLoss {
+    fn send(&mut self, bytes: &[u8]) -> Result<(), LinkError> {
+        self.inner.send(bytes)
+    }
+    fn recv(&mut self, out: &mut Vec<u8>, timeout: Duration) -> Result<usize, LinkError> {
+        let mut raw = Vec::new();
+        self.inner.recv(&mut raw, timeout)?;
+        let before = out.len();
+        for m in self.decoder.feed(&raw).flatten() {
+            if let protocol::HostBound::Telemetry(_) = m {
+                self.replies += 1;
+                if self.replies % 3 == 0 {
+                    continue;
+                }
+            }
+            let mut buf = [0u8; protocol::MAX_HOST_BOUND_FRAME];
+            out.extend_from_slice(protocol::encode_host_bound(&m, &mut buf).expect("fits"));
+        }
+        Ok(out.len() - before)
+    }
+    fn board_time(&mut self, now_ms: u32) -> Result<(), LinkError> {
+        self.inner.board_time(now_ms)
+    }
+}
+
+#[test]
+fn lost_telemetry_keeps_the_truth_errors_on_the_active_leg() {
+    use host_sim::scenario::WaypointConfig;
+    // Two legs: north 300 m, then east; the switch happens mid-run.
+    let mut s = Scenario::case_study().unwrap();
+    s.duration_s = 400.0;
+    s.speed_profile.clear();
+    s.mission.waypoints = [
+        [0.0, 0.0, 100.0],
+        [300.0, 0.0, 100.0],
+        [300.0, 400.0, 100.0],
+    ]
+    .into_iter()
+    .map(|p| WaypointConfig {
+        position_ned_m: p,
+        speed_mps: 1.5,
+    })
+    .collect();
+    let clean = run_captured(&s).expect("runs");
+    let link = TelemetryLoss {
+        inner: in_process_link(&s).unwrap(),
+        decoder: protocol::HostDecoder::new(),
+        replies: 0,
+    };
+    let opts = RunOptions {
+        capture: false,
+        timeout: Duration::ZERO,
+    };
+    let lossy = run(&s, link, &opts, &mut |_| {}).expect("runs");
+    assert!(
+        clean.samples.iter().any(|x| x.active_leg == 1),
+        "the leg switch happened"
+    );
+    assert_eq!(clean.samples.len(), lossy.samples.len());
+    // Telemetry does not steer the vehicle: the same truth. Every step's truth errors are the
+    // clean run's, but for the steps right at the switch, whose telemetry was lost (their last
+    // report is one step old, so still the previous leg).
+    let mut differing = 0;
+    for (a, b) in clean.samples.iter().zip(&lossy.samples) {
+        assert_eq!((a.north_m, a.east_m), (b.north_m, b.east_m));
+        if a.cross_track_m != b.cross_track_m {
+            differing += 1;
+            assert_eq!(b.active_leg + 1, a.active_leg, "{} s", a.t_s);
+        }
+        assert!(b.active_leg <= a.active_leg);
+    }
+    println!("steps scored on the previous leg: {differing}");
+    assert!(differing <= 1, "{differing}");
+}
