@@ -429,7 +429,7 @@ impl Link for TelemetryLoss {
         for m in self.decoder.feed(&raw).flatten() {
             if let protocol::HostBound::Telemetry(_) = m {
                 self.replies += 1;
-                if self.replies % 3 == 0 {
+                if self.replies.is_multiple_of(3) {
                     continue;
                 }
             }
