@@ -7,6 +7,19 @@
 //! (params.rs), so here the linear part is evaluated at a scheduling speed `u_s` and the
 //! difference to the true speed goes into `f`. With `u_s = u` the model is exact up to the
 //! neglected roll; with `u_s = U0` it is the paper's constant-coefficient model.
+//!
+//! # Design
+//! The loop needs `A(u_s)`, `B(u_s)` and `f` every step, at a scheduling speed that changes
+//! every step. D is affine in `|u_s|` and `u_s` and B_tau affine in `u_s|u_s|`, so
+//! `A(u_s) = A_0 + |u_s| A_abs + u_s A_u` and `B(u_s) = B_0 + u_s|u_s| B_2` exactly, with the
+//! pieces `-M^-1 D_*` and `M^-1 B_tau,*` computed once in f64 when the model is built and
+//! rounded to `T`; the step only scales and adds (issue 7: rebuilding and multiplying the 5x5
+//! matrices every step cost ~8,000 instructions on the Cortex-M4F). M, D and B_tau couple
+//! nothing between `(u, w, q)` and `(v, r)`, so the pieces are kept as those two blocks, and
+//! `f`'s speed remainder is `(|u| - |u_s|) A_abs nu + (u - u_s) A_u nu`. This is the same
+//! model, not an approximation: [`ControlModel::a_matrix`] and [`ControlModel::b_matrix`] keep
+//! the defining formula, and `firmware/tests/control_model.rs` checks the blocks against an f64
+//! recomputation at 1,401 speeds (f32: within 1 ulp of each row's size).
 
 use super::VehicleParams;
 use nalgebra::{convert, RealField, SMatrix, SVector};
@@ -29,14 +42,89 @@ pub const Q: usize = 3;
 /// Index of r in `nu`.
 pub const R: usize = 4;
 
-/// The control model: M and its inverse plus the speed-dependent coefficients, over `T`.
+/// The control model: the vehicle coefficients and the premultiplied pieces of `A`, `B` and
+/// `f` (module doc, "Design"), over `T`.
 #[derive(Debug, Clone, Copy)]
 pub struct ControlModel<T: RealField + Copy> {
-    /// 5-DOF mass matrix (section VI M without roll row and column).
-    pub m: Mat5<T>,
-    /// Its inverse.
-    pub m_inv: Mat5<T>,
     p: Coeffs<T>,
+    pre: Premultiplied<T>,
+}
+
+/// The speed-independent pieces of `A`, `B` and `f`, multiplied by M^-1, as the `(u, w, q)`
+/// and `(v, r)` blocks (module doc, "Design").
+#[derive(Debug, Clone, Copy)]
+struct Premultiplied<T: RealField + Copy> {
+    /// `A1(u_s) = a1[0] + |u_s| a1[1] + u_s a1[2]`, rows and columns `(u, w, q)`.
+    a1: [SMatrix<T, 3, 3>; 3],
+    /// `B1(u_s) = b1[0] + u_s|u_s| b1[1]`, rows `(u, w, q)`, columns `(T, delta_D)`.
+    b1: [SMatrix<T, 3, 2>; 2],
+    /// `A2(u_s) = a2[0] + |u_s| a2[1] + u_s a2[2]`, rows and columns `(v, r)`.
+    a2: [SMatrix<T, 2, 2>; 3],
+    /// `b2(u_s) = b2[0] + u_s|u_s| b2[1]`, the `delta_S` column, rows `(v, r)`.
+    b2: [SVector<T, 2>; 2],
+    /// The `(u, w, q)` block of M^-1.
+    m_inv1: SMatrix<T, 3, 3>,
+    /// The `(v, r)` block of M^-1.
+    m_inv2: SMatrix<T, 2, 2>,
+}
+
+/// The 5x5 matrix with `x1` in rows and columns `(u, w, q)`, `x2` in `(v, r)`, zero elsewhere.
+fn place<T: RealField + Copy>(x1: &SMatrix<T, 3, 3>, x2: &SMatrix<T, 2, 2>) -> Mat5<T> {
+    // Position of each `nu` index in its block: (block, index).
+    const AT: [(u8, usize); 5] = [(1, 0), (2, 0), (1, 1), (1, 2), (2, 1)];
+    Mat5::<T>::from_fn(|i, j| match (AT.get(i), AT.get(j)) {
+        (Some(&(1, a)), Some(&(1, b))) => x1.get((a, b)).copied().unwrap_or_else(T::zero),
+        (Some(&(2, a)), Some(&(2, b))) => x2.get((a, b)).copied().unwrap_or_else(T::zero),
+        _ => T::zero(),
+    })
+}
+
+/// The submatrix of `x` with rows `rows` and columns `cols` (out-of-range indices read 0).
+fn pick<T: RealField + Copy, const R: usize, const C: usize, const RO: usize, const CO: usize>(
+    x: &SMatrix<T, R, C>,
+    rows: [usize; RO],
+    cols: [usize; CO],
+) -> SMatrix<T, RO, CO> {
+    SMatrix::<T, RO, CO>::from_fn(|i, j| match (rows.get(i), cols.get(j)) {
+        (Some(&r), Some(&c)) => x.get((r, c)).copied().unwrap_or_else(T::zero),
+        _ => T::zero(),
+    })
+}
+
+impl Premultiplied<f64> {
+    /// The pieces from the defining formula in f64: `A_0 = A(0)`, `A_abs = (A(1) + A(-1)) / 2`,
+    /// `A_u = (A(1) - A(-1)) / 2`, `B_0 = B(0)`, `B_2 = B(1) - B(0)` (exact for D affine in
+    /// `|u_s|` and `u_s` and B_tau affine in `u_s|u_s|`, see [`Coeffs::damping_linear`] and
+    /// [`Coeffs::actuation`]; the test recomputes A and B at many speeds).
+    fn new(m_inv: &Mat5<f64>, p: &Coeffs<f64>) -> Self {
+        let a = |u: f64| -(m_inv * p.damping_linear(u));
+        let (a_pos, a_neg) = (a(1.0), a(-1.0));
+        let a = [a(0.0), (a_pos + a_neg) * 0.5, (a_pos - a_neg) * 0.5];
+        let b_0 = m_inv * p.actuation(0.0);
+        let b = [b_0, m_inv * p.actuation(1.0) - b_0];
+        let (uwq, vr) = ([U, W, Q], [V, R]);
+        Self {
+            a1: a.map(|a| pick(&a, uwq, uwq)),
+            b1: b.map(|b| pick(&b, uwq, [0, 1])),
+            a2: a.map(|a| pick(&a, vr, vr)),
+            b2: b.map(|b| pick(&b, vr, [2])),
+            m_inv1: pick(m_inv, uwq, uwq),
+            m_inv2: pick(m_inv, vr, vr),
+        }
+    }
+
+    /// Rounds every piece to `T`.
+    fn cast<T: RealField + Copy>(&self) -> Premultiplied<T> {
+        let c = |x: f64| -> T { convert(x) };
+        Premultiplied {
+            a1: self.a1.map(|m| m.map(c)),
+            b1: self.b1.map(|m| m.map(c)),
+            a2: self.a2.map(|m| m.map(c)),
+            b2: self.b2.map(|m| m.map(c)),
+            m_inv1: self.m_inv1.map(c),
+            m_inv2: self.m_inv2.map(c),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -70,23 +158,11 @@ pub enum ModelError {
     SingularMass,
 }
 
-impl<T: RealField + Copy> ControlModel<T> {
-    /// Builds the model from validated vehicle parameters.
-    pub fn new(vp: &VehicleParams) -> Result<Self, ModelError> {
+impl<T: RealField + Copy> Coeffs<T> {
+    fn new(vp: &VehicleParams) -> Self {
         let c = |x: f32| -> T { convert(f64::from(x)) };
-        let mp = &vp.mass;
-        let z = T::zero();
-        #[rustfmt::skip]
-        let m = Mat5::<T>::from_row_slice(&[
-            c(mp.m11), z, z, c(mp.m15), z,
-            z, c(mp.m22), z, z, c(mp.m26),
-            z, z, c(mp.m33), c(mp.m35), z,
-            c(mp.m15), z, c(mp.m35), c(mp.m55), z,
-            z, c(mp.m26), z, z, c(mp.m66),
-        ]);
-        let m_inv = m.try_inverse().ok_or(ModelError::SingularMass)?;
-        let d = &vp.damping;
-        let p = Coeffs {
+        let (mp, d) = (&vp.mass, &vp.damping);
+        Self {
             d11: c(d.d11),
             d1u: c(d.d1u),
             body_lift: c(d.body_lift_per_u),
@@ -107,36 +183,59 @@ impl<T: RealField + Copy> ControlModel<T> {
             m33: c(mp.m33),
             m55: c(mp.m55),
             m66: c(mp.m66),
-        };
-        Ok(Self { m, m_inv, p })
+        }
     }
 
-    /// Linear damping matrix D(u_s) (Fossen convention, force = -D nu): hull lift ~ u_s, fin
-    /// lift from the fin angle of attack ~ u_s (params.rs).
-    pub fn damping_linear(&self, u_s: T) -> Mat5<T> {
-        let p = &self.p;
+    /// M^-1, from the inverses of its `(u, w, q)` and `(v, r)` blocks (M couples nothing
+    /// between them), or `None` if either is singular.
+    fn mass_inverse(&self) -> Option<Mat5<T>> {
+        let m = self.mass();
+        let (uwq, vr) = ([U, W, Q], [V, R]);
+        let m1 = pick(&m, uwq, uwq).try_inverse()?;
+        let m2 = pick(&m, vr, vr).try_inverse()?;
+        Some(place(&m1, &m2))
+    }
+
+    /// The 5-DOF mass matrix.
+    fn mass(&self) -> Mat5<T> {
+        let z = T::zero();
+        #[rustfmt::skip]
+        let m = Mat5::<T>::new(
+            self.m11, z, z, self.m15, z,
+            z, self.m22, z, z, self.m26,
+            z, z, self.m33, self.m35, z,
+            self.m15, z, self.m35, self.m55, z,
+            z, self.m26, z, z, self.m66,
+        );
+        m
+    }
+
+    /// See [`ControlModel::damping_linear`]. Inlined so that a caller reading a few entries
+    /// (`pitch_trim`, every step) does not build the whole matrix.
+    #[inline(always)]
+    fn damping_linear(&self, u_s: T) -> Mat5<T> {
         let au = u_s.abs();
         let z = T::zero();
-        let (l, x) = (p.fin, p.x_fin);
+        let (l, x) = (self.fin, self.x_fin);
+        let (bl, bm) = (self.body_lift, self.body_moment);
         // Rows/columns (u, v, w, q, r).
         #[rustfmt::skip]
         let d = Mat5::<T>::new(
-            p.d11, z, z, z, z,
-            z, (p.body_lift + l) * au, z, z, l * x * au,
-            z, z, (p.body_lift + l) * au, -l * x * au, z,
-            z, z, p.body_moment * u_s - l * x * au, l * x * x * au, z,
-            z, -p.body_moment * u_s + l * x * au, z, z, l * x * x * au,
+            self.d11, z, z, z, z,
+            z, (bl + l) * au, z, z, l * x * au,
+            z, z, (bl + l) * au, -l * x * au, z,
+            z, z, bm * u_s - l * x * au, l * x * x * au, z,
+            z, -bm * u_s + l * x * au, z, z, l * x * x * au,
         );
         d
     }
 
-    /// Actuator configuration B_tau(u_s), columns (T, delta_D, delta_S), fin force ~ u_s|u_s|
-    /// (section VI with the rudder columns in their corrected places, DESIGN.md 3).
-    pub fn actuation(&self, u_s: T) -> Mat5x3<T> {
-        let p = &self.p;
+    /// See [`ControlModel::actuation`]; inlined like [`Self::damping_linear`].
+    #[inline(always)]
+    fn actuation(&self, u_s: T) -> Mat5x3<T> {
         let uu = u_s * u_s.abs();
         let z = T::zero();
-        let (l, x) = (p.fin, p.x_fin);
+        let (l, x) = (self.fin, self.x_fin);
         // Rows (u, v, w, q, r), columns (T, delta_D, delta_S).
         #[rustfmt::skip]
         let b = Mat5x3::<T>::new(
@@ -148,40 +247,72 @@ impl<T: RealField + Copy> ControlModel<T> {
         );
         b
     }
+}
 
-    /// `A(u_s) = -M^-1 D(u_s)`, eq. (25) with the sign fixed.
-    pub fn a_matrix(&self, u_s: T) -> Mat5<T> {
-        -(self.m_inv * self.damping_linear(u_s))
+impl<T: RealField + Copy> ControlModel<T> {
+    /// Builds the model from validated vehicle parameters. M^-1 and the premultiplied pieces
+    /// of `A`, `B` and `f` (module doc, "Design") are computed in f64 and rounded to `T`.
+    pub fn new(vp: &VehicleParams) -> Result<Self, ModelError> {
+        let p64 = Coeffs::<f64>::new(vp);
+        let m_inv64 = p64.mass_inverse().ok_or(ModelError::SingularMass)?;
+        Ok(Self {
+            p: Coeffs::<T>::new(vp),
+            pre: Premultiplied::new(&m_inv64, &p64).cast(),
+        })
     }
 
-    /// `B(u_s) = M^-1 B_tau(u_s)`, eq. (25).
+    /// 5-DOF mass matrix M (section VI M without the roll row and column).
+    pub fn mass_matrix(&self) -> Mat5<T> {
+        self.p.mass()
+    }
+
+    /// M^-1 (computed in f64 when the model was built, rounded to `T`).
+    pub fn mass_inverse(&self) -> Mat5<T> {
+        place(&self.pre.m_inv1, &self.pre.m_inv2)
+    }
+
+    /// Linear damping matrix D(u_s) (Fossen convention, force = -D nu): hull lift ~ u_s, fin
+    /// lift from the fin angle of attack ~ u_s (params.rs).
+    pub fn damping_linear(&self, u_s: T) -> Mat5<T> {
+        self.p.damping_linear(u_s)
+    }
+
+    /// Actuator configuration B_tau(u_s), columns (T, delta_D, delta_S), fin force ~ u_s|u_s|
+    /// (section VI with the rudder columns in their corrected places, DESIGN.md 3).
+    pub fn actuation(&self, u_s: T) -> Mat5x3<T> {
+        self.p.actuation(u_s)
+    }
+
+    /// `A(u_s) = -M^-1 D(u_s)`, eq. (25) with the sign fixed (the defining formula; the loop
+    /// uses the blocks, [`Self::surge_pitch_block`] and [`Self::yaw_block`]).
+    pub fn a_matrix(&self, u_s: T) -> Mat5<T> {
+        -(self.mass_inverse() * self.damping_linear(u_s))
+    }
+
+    /// `B(u_s) = M^-1 B_tau(u_s)`, eq. (25) (the defining formula, see [`Self::a_matrix`]).
     pub fn b_matrix(&self, u_s: T) -> Mat5x3<T> {
-        self.m_inv * self.actuation(u_s)
+        self.mass_inverse() * self.actuation(u_s)
     }
 
     /// The surge/heave/pitch block of eq. (26): rows and columns `(u, w, q)` of `A(u_s)` and
-    /// rows `(u, w, q)`, columns `(T, delta_D)` of `B(u_s)`.
+    /// rows `(u, w, q)`, columns `(T, delta_D)` of `B(u_s)`, from the premultiplied pieces.
     pub fn surge_pitch_block(&self, u_s: T) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
-        let a = self.a_matrix(u_s);
-        let b = self.b_matrix(u_s);
-        #[rustfmt::skip]
-        let a1 = SMatrix::<T, 3, 3>::new(
-            a.m11, a.m13, a.m14,
-            a.m31, a.m33, a.m34,
-            a.m41, a.m43, a.m44,
-        );
-        let b1 = SMatrix::<T, 3, 2>::new(b.m11, b.m12, b.m31, b.m32, b.m41, b.m42);
-        (a1, b1)
+        let [a0, a_abs, a_u] = &self.pre.a1;
+        let [b0, b2] = &self.pre.b1;
+        (
+            a0 + a_abs * u_s.abs() + a_u * u_s,
+            b0 + b2 * (u_s * u_s.abs()),
+        )
     }
 
     /// The sway/yaw block of eq. (27): rows and columns `(v, r)` of `A(u_s)` and rows `(v, r)`
-    /// of the `delta_S` column of `B(u_s)`.
+    /// of the `delta_S` column of `B(u_s)`, from the premultiplied pieces.
     pub fn yaw_block(&self, u_s: T) -> (SMatrix<T, 2, 2>, SVector<T, 2>) {
-        let a = self.a_matrix(u_s);
-        let b = self.b_matrix(u_s);
+        let [a0, a_abs, a_u] = &self.pre.a2;
+        let [b0, b2] = &self.pre.b2;
         (
-            SMatrix::<T, 2, 2>::new(a.m22, a.m25, a.m52, a.m55),
-            SVector::<T, 2>::new(b.m23, b.m53),
+            a0 + a_abs * u_s.abs() + a_u * u_s,
+            b0 + b2 * (u_s * u_s.abs()),
         )
     }
 
@@ -242,16 +373,21 @@ impl<T: RealField + Copy> ControlModel<T> {
     /// quadratic terms, and the difference between the true-speed and the scheduled linear
     /// damping.
     pub fn damping_nonlinear_force(&self, nu: &Vec5<T>, u_s: T) -> Vec5<T> {
+        let u = nu.x;
+        self.damping_quadratic_force(nu) + (self.damping_linear(u) - self.damping_linear(u_s)) * nu
+    }
+
+    /// The quadratic part of [`Self::damping_nonlinear_force`].
+    fn damping_quadratic_force(&self, nu: &Vec5<T>) -> Vec5<T> {
         let p = &self.p;
         let (u, v, w, q, r) = (nu.x, nu.y, nu.z, nu.w, nu.a);
-        let quad = Vec5::<T>::new(
+        Vec5::<T>::new(
             p.d1u * u.abs() * u,
             -p.y_vv * v.abs() * v,
             -p.z_ww * w.abs() * w,
             -p.m_qq * q.abs() * q,
             -p.n_rr * r.abs() * r,
-        );
-        quad + (self.damping_linear(u) - self.damping_linear(u_s)) * nu
+        )
     }
 
     /// `f(nu, theta) = M^-1 (-C(nu) nu - D_n(nu) nu - g(theta))`, eq. (25), with the linear
@@ -260,12 +396,23 @@ impl<T: RealField + Copy> ControlModel<T> {
         self.nonlinear_term_sc(nu, theta.sin(), theta.cos(), u_s)
     }
 
-    /// [`Self::nonlinear_term`] from `sin(theta)` and `cos(theta)` instead of `theta`.
+    /// [`Self::nonlinear_term`] from `sin(theta)` and `cos(theta)` instead of `theta`. The
+    /// linear-damping remainder `-M^-1 (D(u) - D(u_s)) nu` is
+    /// `(|u| - |u_s|) A_abs nu + (u - u_s) A_u nu` (module doc, "Design").
     pub fn nonlinear_term_sc(&self, nu: &Vec5<T>, sin_theta: T, cos_theta: T, u_s: T) -> Vec5<T> {
         let force = -self.coriolis_force(nu)
-            - self.damping_nonlinear_force(nu, u_s)
+            - self.damping_quadratic_force(nu)
             - self.restoring_force_sc(sin_theta, cos_theta);
-        self.m_inv * force
+        let (force1, force2) = Self::split(&force);
+        let (nu1, nu2) = Self::split(nu);
+        let u = nu.x;
+        let (d_abs, d_u) = (u.abs() - u_s.abs(), u - u_s);
+        let pre = &self.pre;
+        let [_, a1_abs, a1_u] = &pre.a1;
+        let [_, a2_abs, a2_u] = &pre.a2;
+        let f1 = pre.m_inv1 * force1 + (a1_abs * nu1) * d_abs + (a1_u * nu1) * d_u;
+        let f2 = pre.m_inv2 * force2 + (a2_abs * nu2) * d_abs + (a2_u * nu2) * d_u;
+        Vec5::<T>::new(f1.x, f2.x, f1.y, f1.z, f2.y)
     }
 
     /// Heave/pitch trim per unit `sin(theta)` at surge speed `u_s`: the steady `(w, delta_D)`
