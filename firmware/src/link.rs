@@ -60,13 +60,16 @@ impl FirmwareLink {
         out: &mut W,
     ) -> Result<usize, LinkError<W::Error>> {
         let mut handled = 0usize;
+        // The decoded request stays in this slot and is handled in place (`push_into`: the
+        // `VehicleBound` enum is over 500 bytes, and every move of it is a copy of them all).
+        let mut slot = None;
         for &b in bytes {
-            if let Some(Ok(msg)) = self.decoder.push(b) {
+            if let Some(Ok(msg)) = self.decoder.push_into(b, &mut slot) {
                 self.autopilot.set_link_counters(self.decoder.counters());
                 if matches!(msg, VehicleBound::Sensor(_)) {
                     self.steps = self.steps.wrapping_add(1);
                 }
-                let replies = self.autopilot.handle(&msg);
+                let replies = self.autopilot.handle(msg);
                 for r in replies.iter() {
                     self.send(r, out)?;
                 }

@@ -79,8 +79,29 @@ impl<T: DeserializeOwned, const N: usize> Decoder<T, N> {
     /// Feeds one received byte. Returns `Some` when the byte was a delimiter that ended a
     /// non-empty frame: the message, or why the frame was dropped (already counted). A message
     /// recovered from a run-in frame (module docs) is returned as `Ok`; the rejected frame it
-    /// came from is counted as an error as well.
+    /// came from is counted as an error as well. [`Self::push_into`] lends the message instead.
     pub fn push(&mut self, byte: u8) -> Option<Result<T, FrameError>> {
+        let mut slot = None;
+        match self.push_into(byte, &mut slot)? {
+            Ok(_) => slot.map(Ok),
+            Err(error) => Some(Err(error)),
+        }
+    }
+
+    /// [`Self::push`] for large message types: a decoded message is written to `slot`
+    /// (replacing what it held) and lent out, not returned by value. Returns `None` between
+    /// frames, `Some(Err(_))` for a dropped frame (`slot` untouched in both cases) and
+    /// `Some(Ok(message))` with the message in `slot`.
+    ///
+    /// Why: [`VehicleBound`] is sized by its largest variant (a mission upload, over 500
+    /// bytes), and every `Result`/`Option` layer a returned message passes through is a copy of
+    /// that whole size, also for a 70-byte sensor frame (issue 7: ~3,000 instructions per
+    /// frame on the Cortex-M4F). The firmware keeps one slot and handles the message in place.
+    pub fn push_into<'s>(
+        &mut self,
+        byte: u8,
+        slot: &'s mut Option<T>,
+    ) -> Option<Result<&'s T, FrameError>> {
         if byte != DELIMITER {
             // Non-zero bytes never fail in the COBS state machine; they yield a data byte or
             // are a code byte.
@@ -97,20 +118,18 @@ impl<T: DeserializeOwned, const N: usize> Decoder<T, N> {
         let checked = match cobs {
             Ok(DecodeResult::NoData) => return None, // empty frame
             _ if overfull => Err(FrameError::DecodeOverfull { capacity: N }),
-            Ok(DecodeResult::DataComplete) => decode_body(body),
+            Ok(DecodeResult::DataComplete) => decode_body(body, slot),
             _ => Err(FrameError::DecodeCobs { decoded_len: len }),
         };
-        let result = match checked {
-            Ok(msg) => Ok(msg),
-            Err(error) => {
-                count_error(&mut self.counters, error);
-                recover_run_in(body).ok_or(error)
+        if let Err(error) = checked {
+            count_error(&mut self.counters, error);
+            if !recover_run_in(body, slot) {
+                return Some(Err(error));
             }
-        };
-        if result.is_ok() {
-            self.counters.frames_ok = self.counters.frames_ok.saturating_add(1);
         }
-        Some(result)
+        self.counters.frames_ok = self.counters.frames_ok.saturating_add(1);
+        // `slot` was just filled; `None` is unreachable and would read as "no frame".
+        slot.as_ref().map(Ok)
     }
 
     /// Feeds a chunk of received bytes (any length, any alignment to frames). The returned
@@ -196,8 +215,8 @@ impl<T: DeserializeOwned, const N: usize> Iterator for Frames<'_, '_, T, N> {
     }
 }
 
-/// Checks one COBS-decoded frame: payload, then its CRC, exactly.
-fn decode_body<T: DeserializeOwned>(body: &[u8]) -> Result<T, FrameError> {
+/// Checks one COBS-decoded frame: payload, then its CRC, exactly; the message goes to `slot`.
+fn decode_body<T: DeserializeOwned>(body: &[u8], slot: &mut Option<T>) -> Result<(), FrameError> {
     let Some((payload, crc)) = body.split_last_chunk::<CRC_LEN>() else {
         return Err(FrameError::DecodeTooShort { len: body.len() });
     };
@@ -207,18 +226,26 @@ fn decode_body<T: DeserializeOwned>(body: &[u8]) -> Result<T, FrameError> {
         return Err(FrameError::DecodeCrc { received, computed });
     }
     match postcard::take_from_bytes::<T>(payload) {
-        Ok((msg, [])) => Ok(msg),
+        Ok((msg, [])) => {
+            *slot = Some(msg);
+            Ok(())
+        }
         _ => Err(FrameError::DecodeDeserialize {
             payload_len: payload.len(),
         }),
     }
 }
 
-/// A message and its matching CRC at the start of a rejected frame, see the module docs.
-fn recover_run_in<T: DeserializeOwned>(body: &[u8]) -> Option<T> {
-    postcard::de_flavors::crc::take_from_bytes_u32::<T>(body, CRC32C.digest())
-        .ok()
-        .map(|(msg, _rest)| msg)
+/// A message and its matching CRC at the start of a rejected frame, see the module docs; true
+/// if one was found and put in `slot`.
+fn recover_run_in<T: DeserializeOwned>(body: &[u8], slot: &mut Option<T>) -> bool {
+    match postcard::de_flavors::crc::take_from_bytes_u32::<T>(body, CRC32C.digest()) {
+        Ok((msg, _rest)) => {
+            *slot = Some(msg);
+            true
+        }
+        Err(_) => false,
+    }
 }
 
 fn count_error(counters: &mut LinkCounters, error: FrameError) {

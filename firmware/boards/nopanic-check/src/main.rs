@@ -145,9 +145,11 @@ pub fn check_sensor_path(
     out: &mut FrameSink,
 ) -> Result<usize, LinkError<ErrorKind>> {
     let mut sent = 0usize;
+    let mut slot = None;
     for &b in bytes {
-        if let Some(Ok(VehicleBound::Sensor(frame))) = decoder.push(b) {
-            let cmd = ap.step(&frame);
+        // `push_into`, as `FirmwareLink::on_bytes` decodes.
+        if let Some(Ok(VehicleBound::Sensor(frame))) = decoder.push_into(b, &mut slot) {
+            let cmd = ap.step(frame);
             for reply in [
                 HostBound::Actuator(cmd),
                 HostBound::Telemetry(*ap.telemetry()),
