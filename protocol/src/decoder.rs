@@ -296,6 +296,34 @@ mod tests {
     }
 
     #[test]
+    fn push_into_lends_what_push_returns_and_keeps_the_slot_on_errors() {
+        let (a, b) = (frame(&HostBound::Ack(1)), frame(&HostBound::Ack(2)));
+        let mut bad = a.clone();
+        bad[1] ^= 0x01;
+        // Good, damaged, empty, run-in (A's delimiter lost: A recovered, B lost), good.
+        let run_in = [&a[..a.len() - 1], &b[..]].concat();
+        let stream = [&a[..], &bad, &[0], &run_in, &b].concat();
+        let (mut by_value, mut in_place) = (HostDecoder::new(), HostDecoder::new());
+        let mut slot = Some(HostBound::Ack(99));
+        let mut got = Vec::new();
+        for &byte in &stream {
+            let want = by_value.push(byte);
+            let before = slot.clone();
+            let lent = in_place.push_into(byte, &mut slot).map(|r| r.cloned());
+            assert_eq!(lent, want);
+            match &lent {
+                Some(Ok(msg)) => assert_eq!(slot.as_ref(), Some(msg)),
+                _ => assert_eq!(slot, before),
+            }
+            got.extend(lent);
+        }
+        let acks: Vec<_> = got.iter().map(|r| r.as_ref().ok().cloned()).collect();
+        let (one, two) = (Some(HostBound::Ack(1)), Some(HostBound::Ack(2)));
+        assert_eq!(acks, [one.clone(), None, one, two]);
+        assert_eq!(in_place.counters(), by_value.counters());
+    }
+
+    #[test]
     fn zero_capacity_decoder_only_overflows() {
         let mut d = Decoder::<HostBound, 0>::new();
         let got: Vec<_> = d.feed(&frame(&HostBound::Ack(1))).collect();
