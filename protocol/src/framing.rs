@@ -3,8 +3,8 @@
 //! # Design
 //!
 //! The frame is built in one pass by stacking postcard flavors:
-//! `CrcModifier(Cobs(TxSlice(buf)))`. The CRC flavor digests every payload byte and appends the
-//! CRC little-endian; the COBS flavor stuffs payload and CRC and appends the delimiter. No
+//! `Crc(Cobs(TxSlice(buf)))`. The CRC flavor digests every payload byte and appends the CRC
+//! little-endian; the COBS flavor stuffs payload and CRC and appends the delimiter. No
 //! intermediate buffer is needed, so the vehicle encodes straight into its UART transmit buffer.
 //! `TxSlice` is postcard's `Slice` storage without its panicking index (see its docs), so
 //! encoding has no panic path (`cargo nopanic` proves it at link time).
@@ -18,7 +18,7 @@
 use core::ops::{Index, IndexMut};
 
 use crc::{Crc, CRC_32_ISCSI};
-use postcard::ser_flavors::{crc::CrcModifier, Cobs, Flavor};
+use postcard::ser_flavors::{Cobs, Flavor};
 use serde::Serialize;
 
 use crate::error::FrameError;
@@ -47,9 +47,43 @@ where
         _ => FrameError::EncodeSerialize,
     };
     let cobs = Cobs::try_new(TxSlice::new(buf)).map_err(map)?;
-    let frame = postcard::serialize_with_flavor(msg, CrcModifier::new(cobs, CRC32C.digest()))
-        .map_err(map)?;
+    let crc = Crc32c {
+        inner: cobs,
+        digest: CRC32C.digest(),
+    };
+    let frame = postcard::serialize_with_flavor(msg, crc).map_err(map)?;
     Ok(frame)
+}
+
+/// postcard's `CrcModifier` for CRC-32C with `try_extend`: postcard hands a multi-byte field
+/// (an `f32`, a varint) over as one slice, and `CrcModifier` digests it a byte at a time, one
+/// `Digest::update` call each; here it is one call per field (issue 7: the transmit path's CRC
+/// per byte). The bytes out are the same (golden tests).
+struct Crc32c<B> {
+    inner: B,
+    digest: crc::Digest<'static, u32>,
+}
+
+impl<B: Flavor> Flavor for Crc32c<B> {
+    type Output = B::Output;
+
+    #[inline(always)]
+    fn try_push(&mut self, byte: u8) -> postcard::Result<()> {
+        self.digest.update(&[byte]);
+        self.inner.try_push(byte)
+    }
+
+    #[inline(always)]
+    fn try_extend(&mut self, bytes: &[u8]) -> postcard::Result<()> {
+        self.digest.update(bytes);
+        self.inner.try_extend(bytes)
+    }
+
+    fn finalize(mut self) -> postcard::Result<B::Output> {
+        let crc = self.digest.finalize();
+        self.inner.try_extend(&crc.to_le_bytes())?;
+        self.inner.finalize()
+    }
 }
 
 /// The storage under the COBS flavor: postcard's `Slice` flavor with a back-patch that cannot

@@ -71,10 +71,20 @@ proptest! {
     #![proptest_config(config(4_000))]
 
     /// Any message encodes within its kind's and direction's maximum, as exactly one zero at
-    /// the end, and decodes back to the same bytes.
+    /// the end, and decodes back to the same bytes; the frame is, byte for byte, the COBS
+    /// encoding of the postcard payload and its little-endian CRC-32C, built here in separate
+    /// steps with the `cobs` and `crc` crates (the encoder does it in one pass of flavors).
     #[test]
     fn roundtrip_any_message(msg in any_msg()) {
         let frame = msg.frame();
+        let mut body = msg.payload();
+        let crc = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI).checksum(&body);
+        body.extend_from_slice(&crc.to_le_bytes());
+        let mut stuffed = vec![0u8; cobs::max_encoding_length(body.len())];
+        let n = cobs::encode(&body, &mut stuffed);
+        stuffed.truncate(n);
+        stuffed.push(0);
+        prop_assert_eq!(&frame, &stuffed);
         prop_assert!(frame.len() <= msg.max_frame());
         prop_assert!(frame.len() <= msg.max_direction_frame());
         prop_assert_eq!(frame.iter().position(|&b| b == 0), Some(frame.len() - 1));
