@@ -83,6 +83,13 @@ proptest! {
         let mut stuffed = vec![0u8; cobs::max_encoding_length(body.len())];
         let n = cobs::encode(&body, &mut stuffed);
         stuffed.truncate(n);
+        // The one documented difference (protocol::size::frame_len): a body that ends in a
+        // whole run of 254 non-zero bytes gets a closing `0x01` code from our encoder, none
+        // from the `cobs` crate.
+        let tail = body.iter().rev().take_while(|&&b| b != 0).count();
+        if tail > 0 && tail % 254 == 0 {
+            stuffed.push(1);
+        }
         stuffed.push(0);
         prop_assert_eq!(&frame, &stuffed);
         prop_assert!(frame.len() <= msg.max_frame());
