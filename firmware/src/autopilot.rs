@@ -24,7 +24,7 @@ use crate::guidance::{los_angles, los_rates, IntegralLos, LegSwitch, Mission};
 use crate::math::{asin, clamp, sin_cos, wrap_pi};
 use crate::model::{ControlModel, ParamError, Vec5, VehicleParams};
 pub use crate::navigation::body_to_ned;
-use crate::navigation::{usable_water_velocity, CurrentEstimate};
+use crate::navigation::{usable_water_velocity, CurrentEstimate, Rotation};
 use heapless::Vec;
 use protocol::{
     status, valid, ActuatorCommand, Command, ControllerTuning, FailsafeReason, Heartbeat,
@@ -576,12 +576,13 @@ impl Autopilot {
         let [_p, q, r] = f.rates_body_radps;
         // Guidance sees motion over the ground, the dynamics motion through the water
         // (crate::navigation).
-        let vel_ned = body_to_ned(phi, theta, psi, &f.velocity_body_mps);
+        let rotation = Rotation::new(phi, theta, psi);
+        let vel_ned = rotation.body_to_ned(&f.velocity_body_mps);
         let water = usable_water_velocity(f.water_velocity_body_mps);
         let [u, v, w] = self
             .state
             .current
-            .update(&f.attitude_rad, &f.velocity_body_mps, water, dt);
+            .update(&rotation, &f.velocity_body_mps, water, dt);
         let leg = *mission.frame();
         let geo = mission.geometry;
         let leg_speed = mission.leg_speed_mps();

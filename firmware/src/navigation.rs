@@ -31,34 +31,54 @@ pub const MAX_WATER_SPEED_MPS: f32 = 10.0;
 /// Largest current the estimate can hold per NED axis, m/s.
 pub const MAX_CURRENT_MPS: f32 = 5.0;
 
-/// The rotation matrix `R(phi, theta, psi)` (zyx Euler, body to NED; Fossen (2011) eq. (2.18))
-/// applied to a body-frame vector.
+/// The rotation matrix `R(phi, theta, psi)` (zyx Euler, body to NED; Fossen (2011) eq. (2.18)),
+/// built once per frame and applied both ways.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rotation {
+    r: [[f32; 3]; 3],
+}
+
+impl Rotation {
+    /// `R(phi, theta, psi)` from the Euler angles, rad.
+    pub fn new(phi: f32, theta: f32, psi: f32) -> Self {
+        let (sf, cf) = sin_cos(phi);
+        let (st, ct) = sin_cos(theta);
+        let (sp, cp) = sin_cos(psi);
+        Self {
+            r: [
+                [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
+                [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
+                [-st, ct * sf, ct * cf],
+            ],
+        }
+    }
+
+    /// `R v`: a body-frame vector in NED axes.
+    pub fn body_to_ned(&self, v: &[f32; 3]) -> [f32; 3] {
+        let [x, y, z] = *v;
+        self.r.map(|row| row[0] * x + row[1] * y + row[2] * z)
+    }
+
+    /// `R^T v`: a NED vector in body axes.
+    pub fn ned_to_body(&self, v: &[f32; 3]) -> [f32; 3] {
+        let r = &self.r;
+        let [x, y, z] = *v;
+        [
+            r[0][0] * x + r[1][0] * y + r[2][0] * z,
+            r[0][1] * x + r[1][1] * y + r[2][1] * z,
+            r[0][2] * x + r[1][2] * y + r[2][2] * z,
+        ]
+    }
+}
+
+/// `R(phi, theta, psi) v`: a body-frame vector in NED axes (see [`Rotation`]).
 pub fn body_to_ned(phi: f32, theta: f32, psi: f32, v: &[f32; 3]) -> [f32; 3] {
-    let r = rotation(phi, theta, psi);
-    let [x, y, z] = *v;
-    r.map(|row| row[0] * x + row[1] * y + row[2] * z)
+    Rotation::new(phi, theta, psi).body_to_ned(v)
 }
 
-/// `R(phi, theta, psi)^T` applied to a NED vector: the same vector in body axes.
+/// `R(phi, theta, psi)^T v`: a NED vector in body axes (see [`Rotation`]).
 pub fn ned_to_body(phi: f32, theta: f32, psi: f32, v: &[f32; 3]) -> [f32; 3] {
-    let r = rotation(phi, theta, psi);
-    let [x, y, z] = *v;
-    [
-        r[0][0] * x + r[1][0] * y + r[2][0] * z,
-        r[0][1] * x + r[1][1] * y + r[2][1] * z,
-        r[0][2] * x + r[1][2] * y + r[2][2] * z,
-    ]
-}
-
-fn rotation(phi: f32, theta: f32, psi: f32) -> [[f32; 3]; 3] {
-    let (sf, cf) = sin_cos(phi);
-    let (st, ct) = sin_cos(theta);
-    let (sp, cp) = sin_cos(psi);
-    [
-        [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
-        [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
-        [-st, ct * sf, ct * cf],
-    ]
+    Rotation::new(phi, theta, psi).ned_to_body(v)
 }
 
 /// A water-track velocity the controller may use: present, finite and within
@@ -83,17 +103,16 @@ impl CurrentEstimate {
     }
 
     /// Updates the estimate from one frame and returns the body velocity relative to the
-    /// water for the controller. `attitude_rad` is (phi, theta, psi); `ground_body_mps` the
+    /// water for the controller. `rotation` is the frame's attitude; `ground_body_mps` the
     /// over-ground body velocity (validated, finite); `water_body_mps` the water track (pass
     /// it through [`usable_water_velocity`]); `dt` the time since the last update, s (> 0).
     pub fn update(
         &mut self,
-        attitude_rad: &[f32; 3],
+        rotation: &Rotation,
         ground_body_mps: &[f32; 3],
         water_body_mps: Option<[f32; 3]>,
         dt: f32,
     ) -> [f32; 3] {
-        let [phi, theta, psi] = *attitude_rad;
         match water_body_mps {
             Some(water) => {
                 let diff = [
@@ -101,7 +120,7 @@ impl CurrentEstimate {
                     ground_body_mps[1] - water[1],
                     ground_body_mps[2] - water[2],
                 ];
-                let measured = body_to_ned(phi, theta, psi, &diff);
+                let measured = rotation.body_to_ned(&diff);
                 // Exact discretisation of a first-order lag would be 1 - exp(-dt/T); dt/(T+dt)
                 // is its stable (for every dt >= 0) first-order Pade form.
                 let alpha = clamp(dt / (CURRENT_FILTER_TIME_S + dt), 0.0, 1.0);
@@ -120,7 +139,7 @@ impl CurrentEstimate {
             None => match self.current_ned_mps {
                 None => *ground_body_mps,
                 Some(c) => {
-                    let c_body = ned_to_body(phi, theta, psi, &c);
+                    let c_body = rotation.ned_to_body(&c);
                     [
                         ground_body_mps[0] - c_body[0],
                         ground_body_mps[1] - c_body[1],

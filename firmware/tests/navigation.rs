@@ -3,11 +3,15 @@
 //! filter against its closed-form step response.
 
 use firmware::navigation::{
-    body_to_ned, ned_to_body, usable_water_velocity, CurrentEstimate, CURRENT_FILTER_TIME_S,
-    MAX_CURRENT_MPS,
+    body_to_ned, ned_to_body, usable_water_velocity, CurrentEstimate, Rotation,
+    CURRENT_FILTER_TIME_S, MAX_CURRENT_MPS,
 };
 
 type M3 = [[f64; 3]; 3];
+
+fn rot(att: &[f32; 3]) -> Rotation {
+    Rotation::new(att[0], att[1], att[2])
+}
 
 fn mul(a: &M3, b: &M3) -> M3 {
     std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
@@ -73,17 +77,17 @@ fn a_constant_current_is_measured_at_once_and_bridges_a_water_track_outage() {
     let mut est = CurrentEstimate::default();
     assert_eq!(est.current_ned_mps(), None);
     // No estimate yet, no water track: the over-ground velocity as it is.
-    assert_eq!(est.update(&att, &ground, None, 0.1), ground);
-    assert_eq!(est.update(&att, &ground, Some(water), 0.1), water);
+    assert_eq!(est.update(&rot(&att), &ground, None, 0.1), ground);
+    assert_eq!(est.update(&rot(&att), &ground, Some(water), 0.1), water);
     let c = est.current_ned_mps().unwrap();
     for (a, b) in c.iter().zip(vc) {
         assert!((a - b).abs() < 1e-6, "{c:?}");
     }
     for _ in 0..100 {
-        est.update(&att, &ground, Some(water), 0.1);
+        est.update(&rot(&att), &ground, Some(water), 0.1);
     }
     // Water track lost: the held estimate recovers the water-relative velocity.
-    let bridged = est.update(&att, &ground, None, 0.1);
+    let bridged = est.update(&rot(&att), &ground, None, 0.1);
     for (a, b) in bridged.iter().zip(water) {
         assert!((a - b).abs() < 1e-5, "{bridged:?}");
     }
@@ -94,14 +98,14 @@ fn the_estimate_follows_a_current_step_with_its_time_constant() {
     let att = [0.0f32; 3];
     let ground = [1.5f32, 0.0, 0.0];
     let mut est = CurrentEstimate::default();
-    est.update(&att, &ground, Some(ground), 0.1); // no current
-                                                  // The current steps to 0.3 m/s north: v_r = v_g - 0.3.
+    est.update(&rot(&att), &ground, Some(ground), 0.1); // no current
+                                                        // The current steps to 0.3 m/s north: v_r = v_g - 0.3.
     let water = [1.2f32, 0.0, 0.0];
     let dt = 0.1f32;
     let mut t = 0.0f32;
     let mut at_tau = None;
     for _ in 0..3000 {
-        est.update(&att, &ground, Some(water), dt);
+        est.update(&rot(&att), &ground, Some(water), dt);
         t += dt;
         if at_tau.is_none() && t >= CURRENT_FILTER_TIME_S - 1e-3 {
             at_tau = est.current_ned_mps();
@@ -138,6 +142,11 @@ fn usable_water_track_values_and_the_current_limit() {
     // A water track 9 m/s below the over-ground velocity measures a 9 m/s current, which
     // no sea has: the estimate saturates at the limit and stays finite.
     let mut est = CurrentEstimate::default();
-    est.update(&[0.0; 3], &[9.5, 0.0, 0.0], Some([0.5, 0.0, 0.0]), 0.1);
+    est.update(
+        &rot(&[0.0; 3]),
+        &[9.5, 0.0, 0.0],
+        Some([0.5, 0.0, 0.0]),
+        0.1,
+    );
     assert_eq!(est.current_ned_mps().unwrap()[0], MAX_CURRENT_MPS);
 }
