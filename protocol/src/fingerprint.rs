@@ -10,8 +10,10 @@
 //!
 //! 1. the 8-byte schema key of [`VehicleBound`],
 //! 2. the 8-byte schema key of [`HostBound`],
-//! 3. [`MAX_WAYPOINTS`] as a little-endian `u32` (a capacity the schema does not record),
-//! 4. [`FRAMING`], naming the frame format.
+//! 3. [`MAX_PAGE_WAYPOINTS`] as a little-endian `u32` (a capacity the schema does not record),
+//! 4. [`MISSION_WINDOW_WAYPOINTS`] as a little-endian `u32` (the vehicle's window, which the
+//!    host's paging relies on),
+//! 5. [`FRAMING`], naming the frame format.
 //!
 //! What the fingerprint cannot see (units, meaning of flag bits, value ranges) is versioned by
 //! [`crate::PROTOCOL_VERSION`]. `tests/fingerprint.rs` pins the value, so any schema change is
@@ -20,7 +22,7 @@
 use postcard_schema::key::Key;
 use postcard_schema::Schema;
 
-use crate::messages::{HostBound, VehicleBound, MAX_WAYPOINTS};
+use crate::messages::{HostBound, VehicleBound, MAX_PAGE_WAYPOINTS, MISSION_WINDOW_WAYPOINTS};
 
 /// The frame format, hashed into the fingerprint.
 pub const FRAMING: &str = "postcard 1 | crc-32c le | cobs | 0x00";
@@ -44,27 +46,32 @@ pub const fn fnv1a32_str(s: &str) -> u32 {
     fnv1a32(FNV32_BASIS, s.as_bytes())
 }
 
-// The capacity is hashed as a u32 so 32- and 64-bit builds agree.
-const _: () = assert!(MAX_WAYPOINTS <= u32::MAX as usize);
-const MAX_WAYPOINTS_U32: u32 = MAX_WAYPOINTS as u32;
+// The capacities are hashed as u32 so 32- and 64-bit builds agree.
+const _: () = assert!(MAX_PAGE_WAYPOINTS <= u32::MAX as usize);
+const _: () = assert!(MISSION_WINDOW_WAYPOINTS <= u32::MAX as usize);
+const PAGE_U32: u32 = MAX_PAGE_WAYPOINTS as u32;
+const WINDOW_U32: u32 = MISSION_WINDOW_WAYPOINTS as u32;
 
-/// Fingerprint of a wire schema given by its two directional message types, way-point
-/// capacity and framing name (the crate's own value is [`crate::SCHEMA_FINGERPRINT`]).
+/// Fingerprint of a wire schema given by its two directional message types, the way-point
+/// capacity of one page, the vehicle's mission window and the framing name (the crate's own
+/// value is [`crate::SCHEMA_FINGERPRINT`]).
 pub const fn fingerprint<V: Schema + ?Sized, H: Schema + ?Sized>(
-    max_waypoints: u32,
+    page_waypoints: u32,
+    window_waypoints: u32,
     framing: &str,
 ) -> u32 {
     let vehicle = Key::for_path::<V>("vehicle-bound").to_bytes();
     let host = Key::for_path::<H>("host-bound").to_bytes();
     let mut state = fnv1a32(FNV32_BASIS, &vehicle);
     state = fnv1a32(state, &host);
-    state = fnv1a32(state, &max_waypoints.to_le_bytes());
+    state = fnv1a32(state, &page_waypoints.to_le_bytes());
+    state = fnv1a32(state, &window_waypoints.to_le_bytes());
     fnv1a32(state, framing.as_bytes())
 }
 
 /// The fingerprint of this crate's schema.
 pub const fn schema_fingerprint() -> u32 {
-    fingerprint::<VehicleBound, HostBound>(MAX_WAYPOINTS_U32, FRAMING)
+    fingerprint::<VehicleBound, HostBound>(PAGE_U32, WINDOW_U32, FRAMING)
 }
 
 #[cfg(test)]

@@ -8,8 +8,13 @@ use heapless::Vec;
 use postcard_schema::Schema;
 use serde::{Deserialize, Serialize};
 
-/// Maximum number of way-points in one mission upload.
-pub const MAX_WAYPOINTS: usize = 32;
+/// Most way-points one mission message ([`MissionUpload`] or [`MissionPage`]) carries.
+pub const MAX_PAGE_WAYPOINTS: usize = 16;
+
+/// Way-points the vehicle holds at once (its mission window). A mission of any length is
+/// streamed through it: the vehicle drops the way-points behind the active leg, and the host
+/// sends the next [`MissionPage`] when the window has room for it (SPEC.md section 5.3).
+pub const MISSION_WINDOW_WAYPOINTS: usize = 32;
 
 /// Bit flags of [`SensorFrame::valid`]: which sensor groups hold fresh, trusted data.
 pub mod valid {
@@ -59,7 +64,8 @@ pub struct Waypoint {
     pub speed_mps: f32,
 }
 
-/// A mission: a way-point list with the guidance geometry.
+/// A new mission: the guidance geometry, the mission's length and its first way-points. The
+/// remaining way-points follow in [`MissionPage`]s.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Schema)]
 pub struct MissionUpload {
     /// Request sequence number, echoed in the ack/nack.
@@ -70,8 +76,23 @@ pub struct MissionUpload {
     pub lookahead_vertical_m: f32,
     /// Radius of the sphere of acceptance around each way-point, metres (> 0).
     pub acceptance_radius_m: f32,
-    /// Way-points in order; the first is where the first leg starts (at least 2).
-    pub waypoints: Vec<Waypoint, MAX_WAYPOINTS>,
+    /// Number of way-points in the whole mission (at least 2; any length: the way-points after
+    /// this message's follow in [`MissionPage`]s).
+    pub total_waypoints: u32,
+    /// The mission's first way-points in order (index 0 ..); the first is where the first leg
+    /// starts. At least 2, at most `total_waypoints`.
+    pub waypoints: Vec<Waypoint, MAX_PAGE_WAYPOINTS>,
+}
+
+/// The next way-points of the mission being flown (or armed), appended to the vehicle's window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Schema)]
+pub struct MissionPage {
+    /// Request sequence number, echoed in the ack/nack.
+    pub seq: u32,
+    /// Mission index of the page's first way-point: the number of way-points sent before it.
+    pub first_index: u32,
+    /// Way-points in order (at least 1).
+    pub waypoints: Vec<Waypoint, MAX_PAGE_WAYPOINTS>,
 }
 
 /// Controller tuning: the human settings that gain synthesis turns into coefficients.
@@ -139,8 +160,9 @@ pub struct Heartbeat {
 }
 
 /// Messages from the host (simulator or navigation computer) to the vehicle autopilot.
-// No heap on the vehicle, so the mission stays inline: one decoded message is at most
-// `size_of::<VehicleBound>()` (about 544 bytes), which is the point of a fixed-size decoder.
+// No heap on the vehicle, so the way-points stay inline: one decoded message is at most
+// `size_of::<VehicleBound>()` (one page of way-points), which is the point of a fixed-size
+// decoder.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Schema)]
 pub enum VehicleBound {
@@ -154,6 +176,8 @@ pub enum VehicleBound {
     Command(CommandRequest),
     /// The host's schema identity.
     Heartbeat(Heartbeat),
+    /// The next way-points of the loaded mission.
+    MissionPage(MissionPage),
 }
 
 /// Autopilot modes.
@@ -202,6 +226,9 @@ pub mod status {
     pub const INPUT_REJECTED: u8 = 1 << 3;
     /// Fin authority is too low for attitude control (start-up from rest).
     pub const LOW_AUTHORITY: u8 = 1 << 4;
+    /// The active leg's end way-point is reached but the next way-points of the mission have
+    /// not arrived yet: the vehicle holds the active leg's line beyond its end.
+    pub const MISSION_STARVED: u8 = 1 << 5;
 }
 
 /// The autopilot's answer to one sensor frame.
@@ -245,8 +272,8 @@ pub struct Telemetry {
     pub mode: Mode,
     /// Failsafe reason (None outside failsafe).
     pub failsafe_reason: FailsafeReason,
-    /// Index of the active leg (way-point k to k+1).
-    pub active_leg: u8,
+    /// Index of the active leg (way-point k to k+1) in the whole mission.
+    pub active_leg: u32,
     /// Along-track, cross-track (y) and vertical-track (z) errors in the leg frame, metres.
     pub path_error_m: [f32; 3],
     /// LOS angles (theta_LOS, psi_LOS), radians, eqs. (8)-(9), psi in NED.
@@ -287,6 +314,12 @@ pub enum NackReason {
     NoMission,
     /// The host's schema fingerprint differs from the vehicle's.
     SchemaMismatch,
+    /// A mission page does not continue the way-points received so far (its `first_index` is
+    /// not their count), or no mission is loaded.
+    PageOutOfOrder,
+    /// The vehicle's mission window has no room for the page yet; send it again after the
+    /// vehicle has moved on (at least one leg).
+    WindowFull,
 }
 
 /// Messages from the vehicle autopilot to the host.

@@ -13,7 +13,7 @@
 //! the `0x00` delimiter, see [`frame_len`].
 
 use crate::framing::CRC_LEN;
-use crate::messages::MAX_WAYPOINTS;
+use crate::messages::MAX_PAGE_WAYPOINTS;
 
 const U8: usize = 1;
 const U16: usize = 16usize.div_ceil(7);
@@ -55,7 +55,9 @@ const fn max(a: usize, b: usize) -> usize {
 // The `Option` tag (one byte, `01` for `Some`) before the water-track velocity.
 const SENSOR_FRAME: usize = U32 + U32 + 12 * F32 + (TAG + 3 * F32) + U8;
 const WAYPOINT: usize = 4 * F32;
-const MISSION_UPLOAD: usize = U32 + 3 * F32 + varint_len(MAX_WAYPOINTS) + MAX_WAYPOINTS * WAYPOINT;
+const WAYPOINT_PAGE: usize = varint_len(MAX_PAGE_WAYPOINTS) + MAX_PAGE_WAYPOINTS * WAYPOINT;
+const MISSION_UPLOAD: usize = U32 + 3 * F32 + U32 + WAYPOINT_PAGE;
+const MISSION_PAGE: usize = U32 + U32 + WAYPOINT_PAGE;
 const CONTROLLER_TUNING: usize = 12 * F32;
 const PARAM_UPLOAD: usize = U32 + CONTROLLER_TUNING;
 const COMMAND: usize = TAG + F32; // largest variant: SetSpeed(f32)
@@ -64,12 +66,14 @@ const HEARTBEAT: usize = U16 + U32;
 const ACTUATOR_COMMAND: usize = U32 + 3 * F32 + TAG + U8;
 const LINK_COUNTERS: usize = 5 * U32;
 const TELEMETRY: usize =
-    U32 + TAG + TAG + U8 + 3 * F32 + 2 * F32 + 3 * F32 + 2 * F32 + U32 + LINK_COUNTERS;
+    U32 + TAG + TAG + U32 + 3 * F32 + 2 * F32 + 3 * F32 + 2 * F32 + U32 + LINK_COUNTERS;
 
 /// Largest postcard payload of `VehicleBound::Sensor`, bytes.
 pub const MAX_SENSOR_PAYLOAD: usize = TAG + SENSOR_FRAME;
-/// Largest postcard payload of `VehicleBound::Mission` (32 way-points), bytes.
+/// Largest postcard payload of `VehicleBound::Mission` (a full page of way-points), bytes.
 pub const MAX_MISSION_PAYLOAD: usize = TAG + MISSION_UPLOAD;
+/// Largest postcard payload of `VehicleBound::MissionPage` (a full page), bytes.
+pub const MAX_MISSION_PAGE_PAYLOAD: usize = TAG + MISSION_PAGE;
 /// Largest postcard payload of `VehicleBound::Params`, bytes.
 pub const MAX_PARAMS_PAYLOAD: usize = TAG + PARAM_UPLOAD;
 /// Largest postcard payload of `VehicleBound::Command`, bytes.
@@ -89,6 +93,8 @@ pub const MAX_NACK_PAYLOAD: usize = TAG + U32 + TAG;
 pub const MAX_SENSOR_FRAME: usize = frame_len(MAX_SENSOR_PAYLOAD);
 /// Largest on-wire mission upload, bytes including the delimiter.
 pub const MAX_MISSION_FRAME: usize = frame_len(MAX_MISSION_PAYLOAD);
+/// Largest on-wire mission page, bytes including the delimiter.
+pub const MAX_MISSION_PAGE_FRAME: usize = frame_len(MAX_MISSION_PAGE_PAYLOAD);
 /// Largest on-wire parameter upload, bytes including the delimiter.
 pub const MAX_PARAMS_FRAME: usize = frame_len(MAX_PARAMS_PAYLOAD);
 /// Largest on-wire command request, bytes including the delimiter.
@@ -106,7 +112,10 @@ pub const MAX_NACK_FRAME: usize = frame_len(MAX_NACK_PAYLOAD);
 
 /// Largest postcard payload of any [`VehicleBound`](crate::VehicleBound) message, bytes.
 pub const MAX_VEHICLE_BOUND_PAYLOAD: usize = max(
-    max(MAX_SENSOR_PAYLOAD, MAX_MISSION_PAYLOAD),
+    max(
+        MAX_SENSOR_PAYLOAD,
+        max(MAX_MISSION_PAYLOAD, MAX_MISSION_PAGE_PAYLOAD),
+    ),
     max(
         max(MAX_PARAMS_PAYLOAD, MAX_COMMAND_PAYLOAD),
         MAX_HEARTBEAT_PAYLOAD,

@@ -9,7 +9,7 @@ use protocol::*;
 /// Pinned value. If this fails, the wire schema changed: update SPEC.md (section 8 and the
 /// heartbeat examples), this constant, and tell every peer; bump `PROTOCOL_VERSION` too if
 /// the meaning of existing fields changed.
-const PINNED_FINGERPRINT: u32 = 0xa4bf_0592;
+const PINNED_FINGERPRINT: u32 = 0xfaf8_2b51;
 
 #[test]
 fn fingerprint_is_pinned() {
@@ -116,7 +116,11 @@ enum ModeReordered {
 }
 
 const fn fp<V: Schema>() -> u32 {
-    fingerprint::<V, Heartbeat>(MAX_WAYPOINTS as u32, FRAMING)
+    fingerprint::<V, Heartbeat>(
+        MAX_PAGE_WAYPOINTS as u32,
+        MISSION_WINDOW_WAYPOINTS as u32,
+        FRAMING,
+    )
 }
 
 #[test]
@@ -142,16 +146,20 @@ fn every_kind_of_layout_change_changes_the_fingerprint() {
 }
 
 #[test]
-fn capacity_framing_and_direction_are_part_of_the_fingerprint() {
-    let n = MAX_WAYPOINTS as u32;
-    let base = fingerprint::<VehicleBound, HostBound>(n, FRAMING);
+fn capacities_framing_and_direction_are_part_of_the_fingerprint() {
+    let n = MAX_PAGE_WAYPOINTS as u32;
+    let w = MISSION_WINDOW_WAYPOINTS as u32;
+    let base = fingerprint::<VehicleBound, HostBound>(n, w, FRAMING);
     assert_eq!(base, SCHEMA_FINGERPRINT);
-    assert_ne!(fingerprint::<VehicleBound, HostBound>(n - 1, FRAMING), base);
+    assert_ne!(fingerprint::<VehicleBound, HostBound>(n - 1, w, FRAMING), base);
+    assert_ne!(fingerprint::<VehicleBound, HostBound>(n, w - 1, FRAMING), base);
+    // Page and window are hashed in order: swapping them is another schema.
+    assert_ne!(fingerprint::<VehicleBound, HostBound>(w, n, FRAMING), base);
     assert_ne!(
-        fingerprint::<VehicleBound, HostBound>(n, "other framing"),
+        fingerprint::<VehicleBound, HostBound>(n, w, "other framing"),
         base
     );
-    assert_ne!(fingerprint::<HostBound, VehicleBound>(n, FRAMING), base);
+    assert_ne!(fingerprint::<HostBound, VehicleBound>(n, w, FRAMING), base);
 }
 
 #[test]

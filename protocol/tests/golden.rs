@@ -129,4 +129,6 @@ fn typical_sizes_quoted_in_spec() {
     };
     assert_eq!(len("sensor"), 74);
     assert_eq!(len("actuator"), 23);
+    assert_eq!(len("mission"), 70);
+    assert_eq!(len("mission-page"), 26);
 }

@@ -45,6 +45,7 @@ fn worst_case_payloads_equal_the_payload_constants() {
     let expected = [
         MAX_SENSOR_PAYLOAD,
         MAX_MISSION_PAYLOAD,
+        MAX_MISSION_PAGE_PAYLOAD,
         MAX_PARAMS_PAYLOAD,
         MAX_COMMAND_PAYLOAD,
         MAX_HEARTBEAT_PAYLOAD,
@@ -86,18 +87,19 @@ fn direction_maxima_are_the_largest_kind() {
 fn maxima_quoted_in_spec() {
     let table = [
         (MAX_SENSOR_FRAME, 79),
-        (MAX_MISSION_FRAME, 539),
+        (MAX_MISSION_FRAME, 287),
+        (MAX_MISSION_PAGE_FRAME, 275),
         (MAX_PARAMS_FRAME, 60),
         (MAX_COMMAND_FRAME, 17),
         (MAX_HEARTBEAT_FRAME, 15),
         (MAX_ACTUATOR_FRAME, 26),
-        (MAX_TELEMETRY_FRAME, 85),
+        (MAX_TELEMETRY_FRAME, 89),
         (MAX_ACK_FRAME, 12),
         (MAX_NACK_FRAME, 13),
-        (MAX_VEHICLE_BOUND_FRAME, 539),
-        (MAX_HOST_BOUND_FRAME, 85),
-        (VEHICLE_BOUND_DECODE_CAPACITY, 535),
-        (HOST_BOUND_DECODE_CAPACITY, 83),
+        (MAX_VEHICLE_BOUND_FRAME, 287),
+        (MAX_HOST_BOUND_FRAME, 89),
+        (VEHICLE_BOUND_DECODE_CAPACITY, 284),
+        (HOST_BOUND_DECODE_CAPACITY, 87),
     ];
     for (i, (constant, spec)) in table.into_iter().enumerate() {
         assert_eq!(constant, spec, "row {i}");

@@ -233,7 +233,8 @@ fn destroyed_delimiter_between_large_frames_still_costs_one_frame() {
             lookahead_horizontal_m: 30.0,
             lookahead_vertical_m: 10.0,
             acceptance_radius_m: 5.0,
-            waypoints: heapless::Vec::from_slice(&[wp; MAX_WAYPOINTS]).unwrap(),
+            total_waypoints: 1000,
+            waypoints: heapless::Vec::from_slice(&[wp; MAX_PAGE_WAYPOINTS]).unwrap(),
         })
     };
     let f1 = vframe(&mission(1));

@@ -36,6 +36,7 @@ impl Msg {
         match self {
             Msg::V(VehicleBound::Sensor(_)) => MAX_SENSOR_FRAME,
             Msg::V(VehicleBound::Mission(_)) => MAX_MISSION_FRAME,
+            Msg::V(VehicleBound::MissionPage(_)) => MAX_MISSION_PAGE_FRAME,
             Msg::V(VehicleBound::Params(_)) => MAX_PARAMS_FRAME,
             Msg::V(VehicleBound::Command(_)) => MAX_COMMAND_FRAME,
             Msg::V(VehicleBound::Heartbeat(_)) | Msg::H(HostBound::Heartbeat(_)) => {
@@ -102,12 +103,18 @@ pub fn examples() -> Vec<(&'static str, Msg)> {
         lookahead_horizontal_m: 30.0,
         lookahead_vertical_m: 10.0,
         acceptance_radius_m: 5.0,
+        total_waypoints: 4,
         waypoints: HVec::from_slice(&[
             wp(0.0, 0.0, 2.0, 2.0),
             wp(200.0, 0.0, 10.0, 2.0),
             wp(200.0, 200.0, 20.0, 1.5),
         ])
         .unwrap(),
+    };
+    let page = MissionPage {
+        seq: 11,
+        first_index: 3,
+        waypoints: HVec::from_slice(&[wp(0.0, 200.0, 20.0, 1.5)]).unwrap(),
     };
     let params = ParamUpload {
         seq: 8,
@@ -140,6 +147,7 @@ pub fn examples() -> Vec<(&'static str, Msg)> {
     vec![
         ("sensor", Msg::V(VehicleBound::Sensor(sensor_example()))),
         ("mission", Msg::V(VehicleBound::Mission(mission))),
+        ("mission-page", Msg::V(VehicleBound::MissionPage(page))),
         ("params", Msg::V(VehicleBound::Params(params))),
         (
             "command-arm",
@@ -216,6 +224,12 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
             lookahead_horizontal_m: f,
             lookahead_vertical_m: f,
             acceptance_radius_m: f,
+            total_waypoints: m,
+            waypoints: waypoints.clone(),
+        })),
+        Msg::V(VehicleBound::MissionPage(MissionPage {
+            seq: m,
+            first_index: m,
             waypoints,
         })),
         Msg::V(VehicleBound::Params(ParamUpload {
@@ -248,7 +262,7 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
             seq: m,
             mode: Mode::Failsafe,
             failsafe_reason: FailsafeReason::PitchLimit,
-            active_leg: u8::MAX,
+            active_leg: m,
             path_error_m: [f; 3],
             los_rad: [f; 2],
             reference: [f; 3],
@@ -308,25 +322,42 @@ pub fn any_sensor() -> impl Strategy<Value = SensorFrame> {
         })
 }
 
-pub fn any_mission() -> impl Strategy<Value = MissionUpload> {
+fn any_waypoints() -> impl Strategy<Value = HVec<Waypoint, MAX_PAGE_WAYPOINTS>> {
     let wp = (f3(), any_f32()).prop_map(|(position_ned_m, speed_mps)| Waypoint {
         position_ned_m,
         speed_mps,
     });
+    proptest::collection::vec(wp, 0..=MAX_PAGE_WAYPOINTS)
+        .prop_map(|wps| HVec::from_slice(&wps).unwrap())
+}
+
+pub fn any_mission() -> impl Strategy<Value = MissionUpload> {
     (
         any_varint_u32(),
         any_f32(),
         any_f32(),
         any_f32(),
-        proptest::collection::vec(wp, 0..=MAX_WAYPOINTS),
+        any_varint_u32(),
+        any_waypoints(),
     )
-        .prop_map(|(seq, h, v, r, wps)| MissionUpload {
+        .prop_map(|(seq, h, v, r, total, waypoints)| MissionUpload {
             seq,
             lookahead_horizontal_m: h,
             lookahead_vertical_m: v,
             acceptance_radius_m: r,
-            waypoints: HVec::from_slice(&wps).unwrap(),
+            total_waypoints: total,
+            waypoints,
         })
+}
+
+pub fn any_mission_page() -> impl Strategy<Value = MissionPage> {
+    (any_varint_u32(), any_varint_u32(), any_waypoints()).prop_map(
+        |(seq, first_index, waypoints)| MissionPage {
+            seq,
+            first_index,
+            waypoints,
+        },
+    )
 }
 
 pub fn any_tuning() -> impl Strategy<Value = ControllerTuning> {
@@ -368,6 +399,7 @@ pub fn any_vehicle_bound() -> impl Strategy<Value = VehicleBound> {
         1 => (any_varint_u32(), any_command())
             .prop_map(|(seq, command)| VehicleBound::Command(CommandRequest { seq, command })),
         1 => any_heartbeat().prop_map(VehicleBound::Heartbeat),
+        1 => any_mission_page().prop_map(VehicleBound::MissionPage),
     ]
 }
 
@@ -406,6 +438,8 @@ pub fn any_nack_reason() -> impl Strategy<Value = NackReason> {
         WrongMode,
         NoMission,
         SchemaMismatch,
+        PageOutOfOrder,
+        WindowFull,
     ])
 }
 
@@ -435,7 +469,7 @@ pub fn any_telemetry() -> impl Strategy<Value = Telemetry> {
             any_varint_u32(),
             any_mode(),
             any_failsafe_reason(),
-            any::<u8>(),
+            any_varint_u32(),
         ),
         (f3(), f2(), f3(), f2()),
         (any_varint_u32(), counters),
