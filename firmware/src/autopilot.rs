@@ -327,6 +327,7 @@ impl Autopilot {
                 HostBound::Telemetry(self.telemetry)
             }
             VehicleBound::Mission(m) => ack_or_nack(m.seq, self.load_mission(m)),
+            VehicleBound::MissionPage(p) => ack_or_nack(p.seq, self.load_page(p)),
             VehicleBound::Params(p) => ack_or_nack(p.seq, self.load_tuning(&p.tuning)),
             VehicleBound::Command(c) => {
                 let r = self.command(c.command);
@@ -363,6 +364,15 @@ impl Autopilot {
         Ok(())
     }
 
+    /// Appends the next way-points of the loaded mission, in any mode (SPEC.md section 5.3).
+    fn load_page(&mut self, p: &protocol::MissionPage) -> Result<(), NackReason> {
+        let Some(mission) = self.mission.as_mut() else {
+            return Err(NackReason::PageOutOfOrder);
+        };
+        mission.append(p, self.cfg.max_speed_mps)?;
+        Ok(())
+    }
+
     fn load_tuning(&mut self, t: &ControllerTuning) -> Result<(), NackReason> {
         validate_tuning(t, self.cfg.loop_period_s)?;
         let schedule = synthesize_schedule(&self.model64, t, &self.cfg).map_err(|e| match e {
@@ -388,6 +398,10 @@ impl Autopilot {
                 let Some(m) = self.mission.as_mut() else {
                     return Err(NackReason::NoMission);
                 };
+                // A streamed mission whose first way-points were dropped cannot start again.
+                if !m.can_restart() {
+                    return Err(NackReason::NoMission);
+                }
                 m.restart();
                 self.state = LoopState::default();
                 self.mode = Mode::Armed;
@@ -558,7 +572,7 @@ impl Autopilot {
         if let Some(m) = self.mission.as_ref() {
             let e = m.frame().errors(&f.position_ned_m, &[0.0; 3]);
             self.telemetry.path_error_m = [e.along_m, e.cross_m, e.vertical_m];
-            self.telemetry.active_leg = u8::try_from(m.active_leg()).unwrap_or(u8::MAX);
+            self.telemetry.active_leg = u32::try_from(m.active_leg()).unwrap_or(u32::MAX);
         }
     }
 
@@ -587,6 +601,7 @@ impl Autopilot {
         let geo = mission.geometry;
         let leg_speed = mission.leg_speed_mps();
         let leg_index = mission.active_leg();
+        let starved = mission.starved();
         let e = leg.errors(&f.position_ned_m, &vel_ned);
 
         // Guidance, eqs. (8)-(13), with integral LOS on y and the pitch-reference limit.
@@ -750,7 +765,10 @@ impl Autopilot {
         if !engaged {
             flags |= status::LOW_AUTHORITY;
         }
-        self.telemetry.active_leg = u8::try_from(leg_index).unwrap_or(u8::MAX);
+        if starved {
+            flags |= status::MISSION_STARVED;
+        }
+        self.telemetry.active_leg = u32::try_from(leg_index).unwrap_or(u32::MAX);
         self.telemetry.path_error_m = [e.along_m, e.cross_m, e.vertical_m];
         self.telemetry.los_rad = [los.pitch_rad, los.yaw_rad];
         self.telemetry.reference = [st.pitch_ref.angle, st.yaw_ref.angle, st.speed_ref.speed];

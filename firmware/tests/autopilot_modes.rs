@@ -15,7 +15,7 @@ use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 use protocol::{
     valid, ActuatorCommand, Command, CommandRequest, ControllerTuning, FailsafeReason, Heartbeat,
     HostBound, MissionUpload, Mode, NackReason, ParamUpload, SensorFrame, Telemetry, VehicleBound,
-    Waypoint, HEARTBEAT, MAX_WAYPOINTS,
+    Waypoint, HEARTBEAT, MAX_PAGE_WAYPOINTS,
 };
 use serde::Serialize;
 
@@ -117,6 +117,7 @@ fn mission(points: &[[f32; 3]]) -> MissionUpload {
         lookahead_horizontal_m: 20.0,
         lookahead_vertical_m: 20.0,
         acceptance_radius_m: 10.0,
+        total_waypoints: waypoints.len() as u32,
         waypoints,
     }
 }
@@ -415,15 +416,19 @@ fn invalid_missions() -> Vec<(&'static str, MissionUpload, NackReason)> {
         mission(&[[5.0, 5.0, 50.0], [5.0, 5.0, 50.0]]),
         NackReason::ZeroLengthLeg,
     ));
-    // Too many way-points (33) cannot be built: `MissionUpload::waypoints` is a heapless Vec
-    // of capacity MAX_WAYPOINTS = 32 (see `thirty_three_waypoints_never_reach_the_autopilot`
-    // for the wire). Too few can.
+    // Too many way-points in one message (17) cannot be built: `MissionUpload::waypoints` is
+    // a heapless Vec of capacity MAX_PAGE_WAYPOINTS = 16 (see
+    // `seventeen_waypoints_never_reach_the_autopilot` for the wire). Too few can, and so can
+    // a first page longer than the announced mission.
     v.push((
         "one way-point",
         mission(&[[0.0, 0.0, 100.0]]),
         NackReason::WaypointCount,
     ));
     v.push(("no way-points", mission(&[]), NackReason::WaypointCount));
+    let mut m = east();
+    m.total_waypoints = 1;
+    v.push(("fewer announced than sent", m, NackReason::WaypointCount));
     let mut m = east();
     m.lookahead_horizontal_m = 0.0;
     v.push(("zero horizontal look-ahead", m, NackReason::BadGeometry));
@@ -485,8 +490,8 @@ fn invalid_missions_are_nacked_and_the_previous_mission_stays_active() {
 }
 
 #[test]
-fn mission_of_max_waypoints_is_accepted() {
-    let points: Vec<[f32; 3]> = (0..MAX_WAYPOINTS)
+fn mission_of_a_full_page_is_accepted() {
+    let points: Vec<[f32; 3]> = (0..MAX_PAGE_WAYPOINTS)
         .map(|i| [100.0 * i as f32, 0.0, 100.0])
         .collect();
     let mut ap = autopilot();
@@ -508,17 +513,18 @@ fn mission_upload_while_tracking_is_refused() {
     assert_eq!(out, run_full(&mut a, 1..=50));
 }
 
-/// A thirty-three-way-point mission cannot be represented in `MissionUpload`; on the wire it
+/// A seventeen-way-point first page cannot be represented in `MissionUpload`; on the wire it
 /// is a frame that no VehicleBound decodes from, so it never reaches the autopilot. Encoded
-/// with a mirror of the wire types using an unbounded Vec (checked against 32 way-points).
+/// with a mirror of the wire types using an unbounded Vec (checked against 16 way-points).
 #[test]
-fn thirty_three_waypoints_never_reach_the_autopilot() {
+fn seventeen_waypoints_never_reach_the_autopilot() {
     #[derive(Serialize)]
     struct WideMission {
         seq: u32,
         lookahead_horizontal_m: f32,
         lookahead_vertical_m: f32,
         acceptance_radius_m: f32,
+        total_waypoints: u32,
         waypoints: Vec<Waypoint>,
     }
     // Variant order mirrors `VehicleBound` up to `Mission`.
@@ -534,6 +540,7 @@ fn thirty_three_waypoints_never_reach_the_autopilot() {
             lookahead_horizontal_m: 20.0,
             lookahead_vertical_m: 20.0,
             acceptance_radius_m: 10.0,
+            total_waypoints: 100,
             waypoints: (0..n)
                 .map(|i| Waypoint {
                     position_ned_m: [100.0 * i as f32, 0.0, 100.0],
@@ -546,8 +553,8 @@ fn thirty_three_waypoints_never_reach_the_autopilot() {
     let mut buf = [0u8; 2048];
     let mut out = Vec::new();
 
-    // The mirror is faithful: 32 way-points arrive and are acked.
-    let frame = protocol::encode(&wide(41, MAX_WAYPOINTS), &mut buf).expect("encode");
+    // The mirror is faithful: 16 way-points arrive and are acked.
+    let frame = protocol::encode(&wide(41, MAX_PAGE_WAYPOINTS), &mut buf).expect("encode");
     let handled = link.on_bytes(frame, &mut Sink(&mut out)).expect("io");
     assert_eq!(handled, 1);
     let mut dec = protocol::HostDecoder::new();
@@ -560,9 +567,9 @@ fn thirty_three_waypoints_never_reach_the_autopilot() {
 
     out.clear();
     let before = link.counters();
-    let frame = protocol::encode(&wide(42, MAX_WAYPOINTS + 1), &mut buf).expect("encode");
+    let frame = protocol::encode(&wide(42, MAX_PAGE_WAYPOINTS + 1), &mut buf).expect("encode");
     let handled = link.on_bytes(frame, &mut Sink(&mut out)).expect("io");
-    assert_eq!(handled, 0, "33 way-points are not a VehicleBound");
+    assert_eq!(handled, 0, "17 way-points are not a VehicleBound");
     assert!(out.is_empty(), "no reply: {out:?}");
     let after = link.counters();
     assert_eq!(after.frames_ok, before.frames_ok);

@@ -69,6 +69,7 @@ fn mission(points: &[[f32; 3]]) -> MissionUpload {
         lookahead_horizontal_m: 20.0,
         lookahead_vertical_m: 20.0,
         acceptance_radius_m: 10.0,
+        total_waypoints: points.len() as u32,
         waypoints: points
             .iter()
             .map(|p| Waypoint {

@@ -151,8 +151,14 @@ fn capacities_framing_and_direction_are_part_of_the_fingerprint() {
     let w = MISSION_WINDOW_WAYPOINTS as u32;
     let base = fingerprint::<VehicleBound, HostBound>(n, w, FRAMING);
     assert_eq!(base, SCHEMA_FINGERPRINT);
-    assert_ne!(fingerprint::<VehicleBound, HostBound>(n - 1, w, FRAMING), base);
-    assert_ne!(fingerprint::<VehicleBound, HostBound>(n, w - 1, FRAMING), base);
+    assert_ne!(
+        fingerprint::<VehicleBound, HostBound>(n - 1, w, FRAMING),
+        base
+    );
+    assert_ne!(
+        fingerprint::<VehicleBound, HostBound>(n, w - 1, FRAMING),
+        base
+    );
     // Page and window are hashed in order: swapping them is another schema.
     assert_ne!(fingerprint::<VehicleBound, HostBound>(w, n, FRAMING), base);
     assert_ne!(

@@ -1,5 +1,11 @@
 //! The mission: validated way-points, the active leg and leg switching.
 //!
+//! A mission of any length is streamed through a [`WaypointWindow`]: the upload carries the
+//! first way-points, [`Mission::append`] adds pages, and finished legs free their way-points
+//! (protocol SPEC.md section 5.3). When the last received leg is finished while way-points are
+//! still due, the mission is *starved*: it stays on that leg (its line continues beyond the
+//! end way-point) until the next page arrives.
+//!
 //! A leg k -> k+1 is finished when any of these holds (first one wins):
 //! 1. the vehicle is inside the sphere of acceptance of way-point k+1;
 //! 2. it has passed the finish plane (along-track distance >= leg length);
@@ -8,8 +14,8 @@
 //!    this rule a vehicle that misses the sphere would circle back to it).
 
 use super::leg::LegFrame;
-use heapless::Vec;
-use protocol::{MissionUpload, NackReason, Waypoint, MAX_WAYPOINTS};
+use super::window::WaypointWindow;
+use protocol::{MissionPage, MissionUpload, NackReason, Waypoint};
 
 /// Guidance geometry of a mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,7 +33,8 @@ pub struct MissionGeometry {
 pub enum MissionError {
     /// A value is NaN or infinite.
     NonFinite,
-    /// Fewer than 2 or more than `MAX_WAYPOINTS` way-points.
+    /// Fewer than 2 way-points in the mission or its first message, more than announced, or
+    /// an empty page.
     WaypointCount,
     /// Two consecutive way-points coincide.
     ZeroLengthLeg,
@@ -35,6 +42,20 @@ pub enum MissionError {
     BadGeometry,
     /// A leg speed is outside (0, max].
     BadSpeed,
+    /// A page does not continue the way-points received so far.
+    PageOutOfOrder {
+        /// The page's first index.
+        first_index: u32,
+        /// The index it must have: the number of way-points received.
+        expected: usize,
+    },
+    /// The window has no room for the page yet.
+    WindowFull {
+        /// Way-points in the page.
+        needed: usize,
+        /// Free places in the window.
+        free: usize,
+    },
 }
 
 impl From<MissionError> for NackReason {
@@ -45,6 +66,8 @@ impl From<MissionError> for NackReason {
             MissionError::ZeroLengthLeg => NackReason::ZeroLengthLeg,
             MissionError::BadGeometry => NackReason::BadGeometry,
             MissionError::BadSpeed => NackReason::BadSpeed,
+            MissionError::PageOutOfOrder { .. } => NackReason::PageOutOfOrder,
+            MissionError::WindowFull { .. } => NackReason::WindowFull,
         }
     }
 }
@@ -60,16 +83,27 @@ pub enum LegSwitch {
     Complete,
 }
 
+/// What [`Mission::append`] did with an accepted page.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PageAccepted {
+    /// The way-points were appended.
+    Appended,
+    /// The page repeats way-points already received (a resend after a lost ack): no change.
+    Duplicate,
+}
+
 /// A validated mission and its progress.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mission {
-    waypoints: Vec<Waypoint, MAX_WAYPOINTS>,
+    waypoints: WaypointWindow,
+    total: usize,
     /// Guidance geometry.
     pub geometry: MissionGeometry,
     leg: usize,
     frame: LegFrame,
     last_distance_m: f32,
     growing_steps: u8,
+    starved: bool,
 }
 
 const GROWING_STEPS: u8 = 5;
@@ -103,36 +137,101 @@ impl Mission {
         if !g.iter().all(|x| *x > 0.0) {
             return Err(MissionError::BadGeometry);
         }
-        if m.waypoints.len() < 2 {
+        let total = usize::try_from(m.total_waypoints).map_err(|_| MissionError::WaypointCount)?;
+        if m.waypoints.len() < 2 || total < m.waypoints.len() {
             return Err(MissionError::WaypointCount);
         }
+        check_waypoints(None, &m.waypoints, true, max_speed_mps)?;
+        let (Some(a), Some(b)) = (m.waypoints.first(), m.waypoints.get(1)) else {
+            return Err(MissionError::WaypointCount);
+        };
+        let frame =
+            LegFrame::new(a.position_ned_m, b.position_ned_m).ok_or(MissionError::ZeroLengthLeg)?;
+        let mut waypoints = WaypointWindow::new();
         for w in m.waypoints.iter() {
-            if !finite3(&w.position_ned_m) || !w.speed_mps.is_finite() {
-                return Err(MissionError::NonFinite);
+            if !waypoints.push(*w) {
+                return Err(MissionError::WaypointCount);
             }
         }
-        for w in m.waypoints.iter().skip(1) {
-            if !(w.speed_mps > 0.0 && w.speed_mps <= max_speed_mps) {
-                return Err(MissionError::BadSpeed);
-            }
-        }
-        let mut frame = None;
-        for pair in m.waypoints.windows(2) {
-            if let [a, b] = pair {
-                let f = LegFrame::new(a.position_ned_m, b.position_ned_m)
-                    .ok_or(MissionError::ZeroLengthLeg)?;
-                frame.get_or_insert(f);
-            }
-        }
-        let frame = frame.ok_or(MissionError::WaypointCount)?;
         Ok(Self {
-            waypoints: m.waypoints.clone(),
+            waypoints,
+            total,
             geometry,
             leg: 0,
             frame,
             last_distance_m: f32::INFINITY,
             growing_steps: 0,
+            starved: false,
         })
+    }
+
+    /// Validates a page and appends it (SPEC.md section 5.3). A refused page changes nothing.
+    pub fn append(
+        &mut self,
+        p: &MissionPage,
+        max_speed_mps: f32,
+    ) -> Result<PageAccepted, MissionError> {
+        let received = self.waypoints.received();
+        let out_of_order = MissionError::PageOutOfOrder {
+            first_index: p.first_index,
+            expected: received,
+        };
+        let first = usize::try_from(p.first_index).map_err(|_| out_of_order)?;
+        let n = p.waypoints.len();
+        if first != received {
+            // A resend of way-points already received (its ack was lost) is acked again.
+            let repeats = first.checked_add(n) == Some(received)
+                && n > 0
+                && p.waypoints
+                    .iter()
+                    .enumerate()
+                    .all(|(k, w)| self.waypoints.get(first + k) == Some(w));
+            return if repeats {
+                Ok(PageAccepted::Duplicate)
+            } else {
+                Err(out_of_order)
+            };
+        }
+        if n == 0 || received + n > self.total {
+            return Err(MissionError::WaypointCount);
+        }
+        if n > self.waypoints.free() {
+            return Err(MissionError::WindowFull {
+                needed: n,
+                free: self.waypoints.free(),
+            });
+        }
+        check_waypoints(self.waypoints.last(), &p.waypoints, false, max_speed_mps)?;
+        for w in p.waypoints.iter() {
+            // Room was checked above.
+            let _ = self.waypoints.push(*w);
+        }
+        Ok(PageAccepted::Appended)
+    }
+
+    /// Way-points in the whole mission.
+    pub fn total_waypoints(&self) -> usize {
+        self.total
+    }
+
+    /// Way-points received so far (uploads and pages).
+    pub fn received_waypoints(&self) -> usize {
+        self.waypoints.received()
+    }
+
+    /// The way-point with mission index `index`, if the window holds it.
+    pub fn waypoint(&self, index: usize) -> Option<&Waypoint> {
+        self.waypoints.get(index)
+    }
+
+    /// True while the active leg is finished but the next way-points have not arrived.
+    pub fn starved(&self) -> bool {
+        self.starved
+    }
+
+    /// True if the mission can be started again from leg 0 (its first way-point is held).
+    pub fn can_restart(&self) -> bool {
+        self.waypoints.first_index() == 0
     }
 
     /// Index of the active leg (way-point `leg` to `leg + 1`).
@@ -152,7 +251,7 @@ impl Mission {
             .map_or(0.0, |w| w.speed_mps)
     }
 
-    /// Restarts at leg 0.
+    /// Restarts at leg 0 (when [`Self::can_restart`]; otherwise the leg stays).
     pub fn restart(&mut self) {
         self.set_leg(0);
     }
@@ -162,10 +261,13 @@ impl Mission {
             if let Some(f) = LegFrame::new(a.position_ned_m, b.position_ned_m) {
                 self.frame = f;
                 self.leg = leg;
+                // Keep the previous way-point (the turn onto this leg), free the rest.
+                self.waypoints.drop_before(leg.saturating_sub(1));
             }
         }
         self.last_distance_m = f32::INFINITY;
         self.growing_steps = 0;
+        self.starved = false;
     }
 
     /// Checks the switching rules at position `pos_ned_m` and advances the leg if one fires.
@@ -191,13 +293,49 @@ impl Mission {
         if !done {
             return LegSwitch::Stay;
         }
-        if self.leg + 2 < self.waypoints.len() {
-            self.set_leg(self.leg + 1);
-            LegSwitch::Next
-        } else {
-            LegSwitch::Complete
+        if self.leg + 2 >= self.total {
+            return LegSwitch::Complete;
+        }
+        if self.waypoints.get(self.leg + 2).is_none() {
+            // Finished, but the next way-point has not arrived: hold this leg's line.
+            self.starved = true;
+            return LegSwitch::Stay;
+        }
+        self.set_leg(self.leg + 1);
+        LegSwitch::Next
+    }
+}
+
+/// Checks way-points `ws` that follow `previous` (the last one already held, if any): finite
+/// values, leg speeds in (0, max] (not for the mission's first way-point, which ends no leg:
+/// `first_is_start`), and no zero-length leg, also across a page boundary.
+fn check_waypoints(
+    previous: Option<&Waypoint>,
+    ws: &[Waypoint],
+    first_is_start: bool,
+    max_speed_mps: f32,
+) -> Result<(), MissionError> {
+    for w in ws {
+        if !finite3(&w.position_ned_m) || !w.speed_mps.is_finite() {
+            return Err(MissionError::NonFinite);
         }
     }
+    let skip = usize::from(first_is_start);
+    for w in ws.iter().skip(skip) {
+        if !(w.speed_mps > 0.0 && w.speed_mps <= max_speed_mps) {
+            return Err(MissionError::BadSpeed);
+        }
+    }
+    let mut prev = previous;
+    for w in ws {
+        if let Some(p) = prev {
+            if LegFrame::new(p.position_ned_m, w.position_ned_m).is_none() {
+                return Err(MissionError::ZeroLengthLeg);
+            }
+        }
+        prev = Some(w);
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -205,7 +343,7 @@ mod tests {
     use super::*;
 
     fn upload(points: &[[f32; 3]]) -> MissionUpload {
-        let mut w = Vec::new();
+        let mut w = heapless::Vec::new();
         for p in points {
             w.push(Waypoint {
                 position_ned_m: *p,
@@ -218,8 +356,143 @@ mod tests {
             lookahead_horizontal_m: 20.0,
             lookahead_vertical_m: 20.0,
             acceptance_radius_m: 5.0,
+            total_waypoints: points.len() as u32,
             waypoints: w,
         }
+    }
+
+    fn page(first_index: u32, points: &[[f32; 3]]) -> MissionPage {
+        let mut w = heapless::Vec::new();
+        for p in points {
+            w.push(Waypoint {
+                position_ned_m: *p,
+                speed_mps: 1.5,
+            })
+            .unwrap();
+        }
+        MissionPage {
+            seq: 2,
+            first_index,
+            waypoints: w,
+        }
+    }
+
+    /// Way-point k of a long zig-zag mission north: (100 k, 20 (k mod 2), 0).
+    fn zigzag(k: usize) -> [f32; 3] {
+        [100.0 * k as f32, 20.0 * (k % 2) as f32, 0.0]
+    }
+
+    #[test]
+    fn streamed_mission_flies_every_leg_in_order_on_a_bounded_window() {
+        // 1,000 way-points through the 32-way-point window, pages of up to 16 sent whenever
+        // there is room; the vehicle "flies" by sitting on each leg's end way-point.
+        let total = 1000usize;
+        let first: heapless::Vec<[f32; 3], 16> = (0..16).map(zigzag).collect();
+        let mut up = upload(&first);
+        up.total_waypoints = total as u32;
+        let mut m = Mission::from_upload(&up, 3.0).unwrap();
+        let mut sent = 16;
+        let mut legs = heapless::Vec::<usize, 1024>::new();
+        legs.push(m.active_leg()).unwrap();
+        loop {
+            let held = sent - m.active_leg().saturating_sub(1);
+            let room = WaypointWindow::CAPACITY - held;
+            let n = room.min(16).min(total - sent);
+            if n > 0 {
+                let pts: heapless::Vec<[f32; 3], 16> = (sent..sent + n).map(zigzag).collect();
+                assert_eq!(
+                    m.append(&page(sent as u32, &pts), 3.0),
+                    Ok(PageAccepted::Appended)
+                );
+                sent += n;
+            }
+            assert!(m.received_waypoints() - m.waypoints.first_index() <= 32);
+            let target = zigzag(m.active_leg() + 1);
+            match m.update(&target) {
+                LegSwitch::Next => legs.push(m.active_leg()).unwrap(),
+                LegSwitch::Complete => break,
+                LegSwitch::Stay => panic!("starved or stuck at leg {}", m.active_leg()),
+            }
+        }
+        assert_eq!(sent, total);
+        assert_eq!(legs.len(), total - 1);
+        assert!(legs.iter().enumerate().all(|(i, &l)| i == l));
+    }
+
+    #[test]
+    fn pages_out_of_order_full_window_or_bad_are_refused_and_change_nothing() {
+        let mut up = upload(&[zigzag(0), zigzag(1)]);
+        up.total_waypoints = 40;
+        let mut m = Mission::from_upload(&up, 3.0).unwrap();
+        let before = m.clone();
+        assert_eq!(
+            m.append(&page(3, &[zigzag(3)]), 3.0),
+            Err(MissionError::PageOutOfOrder {
+                first_index: 3,
+                expected: 2
+            })
+        );
+        assert_eq!(
+            m.append(&page(2, &[]), 3.0),
+            Err(MissionError::WaypointCount)
+        );
+        // Zero-length leg across the page boundary.
+        assert_eq!(
+            m.append(&page(2, &[zigzag(1)]), 3.0),
+            Err(MissionError::ZeroLengthLeg)
+        );
+        let mut nan = page(2, &[zigzag(2)]);
+        nan.waypoints[0].position_ned_m[1] = f32::NAN;
+        assert_eq!(m.append(&nan, 3.0), Err(MissionError::NonFinite));
+        let mut fast = page(2, &[zigzag(2)]);
+        fast.waypoints[0].speed_mps = 4.0;
+        assert_eq!(m.append(&fast, 3.0), Err(MissionError::BadSpeed));
+        assert_eq!(m, before);
+        // Fill the window (30 more), then one more does not fit.
+        let pts: heapless::Vec<[f32; 3], 16> = (2..18).map(zigzag).collect();
+        assert_eq!(m.append(&page(2, &pts), 3.0), Ok(PageAccepted::Appended));
+        let pts: heapless::Vec<[f32; 3], 16> = (18..32).map(zigzag).collect();
+        assert_eq!(m.append(&page(18, &pts), 3.0), Ok(PageAccepted::Appended));
+        let full = m.clone();
+        assert_eq!(
+            m.append(&page(32, &[zigzag(32)]), 3.0),
+            Err(MissionError::WindowFull { needed: 1, free: 0 })
+        );
+        // The last page again (its ack was lost): acked, nothing changes.
+        assert_eq!(m.append(&page(18, &pts), 3.0), Ok(PageAccepted::Duplicate));
+        assert_eq!(m, full);
+        // More than announced.
+        let mut m = Mission::from_upload(&up, 3.0).unwrap();
+        let pts: heapless::Vec<[f32; 3], 16> = (2..16).map(zigzag).collect();
+        up.total_waypoints = 15;
+        let mut short = Mission::from_upload(&up, 3.0).unwrap();
+        assert_eq!(
+            short.append(&page(2, &pts), 3.0),
+            Err(MissionError::WaypointCount)
+        );
+        assert_eq!(m.append(&page(2, &pts), 3.0), Ok(PageAccepted::Appended));
+    }
+
+    #[test]
+    fn a_starved_mission_holds_its_leg_until_the_page_arrives() {
+        let mut up = upload(&[zigzag(0), zigzag(1), zigzag(2)]);
+        up.total_waypoints = 4;
+        let mut m = Mission::from_upload(&up, 3.0).unwrap();
+        assert_eq!(m.update(&zigzag(1)), LegSwitch::Next);
+        assert_eq!(m.active_leg(), 1);
+        // Way-point 2 reached, way-point 3 not there yet: stay, starved, not complete.
+        assert_eq!(m.update(&zigzag(2)), LegSwitch::Stay);
+        assert!(m.starved());
+        assert_eq!(m.active_leg(), 1);
+        assert_eq!(
+            m.append(&page(3, &[zigzag(3)]), 3.0),
+            Ok(PageAccepted::Appended)
+        );
+        assert_eq!(m.update(&zigzag(2)), LegSwitch::Next);
+        assert!(!m.starved());
+        assert_eq!(m.active_leg(), 2);
+        assert!(!m.can_restart());
+        assert_eq!(m.update(&zigzag(3)), LegSwitch::Complete);
     }
 
     #[test]
