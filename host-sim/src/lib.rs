@@ -7,6 +7,7 @@ pub mod link_pty;
 #[cfg(unix)]
 pub mod link_serial;
 pub mod link_stream;
+pub mod mission_stream;
 pub mod montecarlo;
 pub mod plant;
 pub mod report;

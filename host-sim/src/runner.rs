@@ -4,6 +4,7 @@
 
 use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::{InProcessLink, Link};
+use crate::mission_stream::MissionStream;
 use crate::plant::{kinematics::wrap_angle, Plant, State};
 use crate::report::{mode_code, summarize, Sample, Summary};
 use crate::scenario::Scenario;
@@ -15,7 +16,10 @@ use firmware::guidance::LegFrame;
 use firmware::link::FirmwareLink;
 use firmware::model::VehicleParams;
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
-use protocol::{Command, LinkCounters, Mode, ParamUpload, Telemetry, VehicleBound};
+use protocol::{
+    Command, LinkCounters, MissionPage, MissionUpload, Mode, NackReason, ParamUpload, Telemetry,
+    VehicleBound,
+};
 use std::time::Duration;
 
 /// Everything a run produced.
@@ -147,7 +151,19 @@ pub fn run<L: Link>(
     }
     let tuning = s.tuning.unwrap_or(DEFAULT_TUNING);
     session.require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))?;
-    session.require(|seq| VehicleBound::Mission(s.mission_upload(seq)))?;
+    let mut mission = s.mission_stream();
+    let Some(upload) = mission.upload(0) else {
+        bail!(
+            "scenario {}: mission.waypoints has {} way-points; at most {} fit the wire",
+            s.name,
+            mission.total(),
+            u32::MAX
+        );
+    };
+    session.require(|seq| VehicleBound::Mission(with_seq(upload, seq)))?;
+    mission.upload_acked();
+    // Fill the window before the start (leg 0), so a long mission starts with 32 way-points.
+    while send_page(&mut session, &mut mission, 0, false)? {}
     session
         .command(Command::Arm)?
         .map_err(|r| anyhow::anyhow!("arm refused: {r:?}"))?;
@@ -177,6 +193,12 @@ pub fn run<L: Link>(
     session.link_mut().activate();
     for k in 0..steps {
         let t = k as f64 * dt;
+        if !mission.complete() {
+            let leg = last_tel
+                .as_ref()
+                .map_or(0, |t: &Telemetry| t.active_leg as usize);
+            send_page(&mut session, &mut mission, leg, tolerate)?;
+        }
         while let Some(st) = speed_steps.get(next_speed) {
             if st.t_s > t + 1e-9 {
                 break;
@@ -216,7 +238,9 @@ pub fn run<L: Link>(
         }
         let state = *plant.state();
         // A step whose telemetry was lost or late keeps the last reported leg (not leg 0).
-        let leg = last_tel.as_ref().map_or(0, |t| usize::from(t.active_leg));
+        let leg = last_tel
+            .as_ref()
+            .map_or(0, |t| usize::try_from(t.active_leg).unwrap_or(usize::MAX));
         samples.push(sample(t, &state, &plant, &cmd, tel.as_ref(), leg, &legs));
         plant.step(&(&cmd).into(), dt)?;
         if k % 50 == 0 {
@@ -252,6 +276,47 @@ pub fn run<L: Link>(
         capture: session.take_capture(),
         last_telemetry: last_tel,
     })
+}
+
+/// `upload` with request number `seq`.
+fn with_seq(mut upload: MissionUpload, seq: u32) -> MissionUpload {
+    upload.seq = seq;
+    upload
+}
+
+/// Sends the mission's next page if one is due and fits the vehicle's window while leg
+/// `active_leg` is active; returns whether a page was acked. A page the vehicle had no room
+/// for (by its own count) or, with `tolerate`, whose ack was lost is sent again later.
+fn send_page<L: Link>(
+    session: &mut Session<L>,
+    mission: &mut MissionStream,
+    active_leg: usize,
+    tolerate: bool,
+) -> Result<bool> {
+    let Some(page) = mission.next_page(active_leg, 0) else {
+        return Ok(false);
+    };
+    let r = session.request(|seq| {
+        VehicleBound::MissionPage(MissionPage {
+            seq,
+            first_index: page.first_index,
+            waypoints: page.waypoints.clone(),
+        })
+    });
+    match r {
+        Ok(Ok(())) => {
+            mission.page_acked(&page);
+            Ok(true)
+        }
+        Ok(Err(NackReason::WindowFull)) => Ok(false),
+        Ok(Err(reason)) => bail!(
+            "vehicle refused mission way-points {}..{}: {reason:?}",
+            page.first_index,
+            page.first_index as usize + page.waypoints.len()
+        ),
+        Err(SessionError::Timeout { .. }) if tolerate => Ok(false),
+        Err(e) => Err(e.into()),
+    }
 }
 
 fn sample(
@@ -303,6 +368,6 @@ fn sample(
         sigma2: tv(|t| t.sliding[1]),
         mode: mode_code(cmd.mode),
         status: cmd.status,
-        active_leg: u8::try_from(leg_index).unwrap_or(u8::MAX),
+        active_leg: u32::try_from(leg_index).unwrap_or(u32::MAX),
     }
 }

@@ -223,23 +223,28 @@ impl Scenario {
         1.0 / self.control_rate_hz
     }
 
-    /// The mission as a protocol upload with request number `seq`.
-    pub fn mission_upload(&self, seq: u32) -> protocol::MissionUpload {
-        let mut waypoints = heapless::Vec::new();
-        for w in self.mission.waypoints.iter().take(protocol::MAX_WAYPOINTS) {
-            let p = w.position_ned_m.map(|x| x as f32);
-            let _ = waypoints.push(protocol::Waypoint {
-                position_ned_m: p,
+    /// The whole mission as wire way-points (f32), in order.
+    pub fn mission_waypoints(&self) -> Vec<protocol::Waypoint> {
+        self.mission
+            .waypoints
+            .iter()
+            .map(|w| protocol::Waypoint {
+                position_ned_m: w.position_ned_m.map(|x| x as f32),
                 speed_mps: w.speed_mps as f32,
-            });
-        }
-        protocol::MissionUpload {
-            seq,
-            lookahead_horizontal_m: self.mission.lookahead_horizontal_m as f32,
-            lookahead_vertical_m: self.mission.lookahead_vertical_m as f32,
-            acceptance_radius_m: self.mission.acceptance_radius_m as f32,
-            waypoints,
-        }
+            })
+            .collect()
+    }
+
+    /// The mission as a stream of an upload and pages (protocol SPEC.md section 5.3).
+    pub fn mission_stream(&self) -> crate::mission_stream::MissionStream {
+        crate::mission_stream::MissionStream::new(
+            self.mission_waypoints(),
+            crate::mission_stream::Geometry {
+                lookahead_horizontal_m: self.mission.lookahead_horizontal_m as f32,
+                lookahead_vertical_m: self.mission.lookahead_vertical_m as f32,
+                acceptance_radius_m: self.mission.acceptance_radius_m as f32,
+            },
+        )
     }
 
     /// The speed steps as (t, u_d) pairs for the summary, starting with the first leg speed.

@@ -112,7 +112,7 @@ mod tests {
             sigma2: -7.5,
             mode: i % 5,
             status: 0b10101,
-            active_leg: i,
+            active_leg: u32::from(i),
         }
     }
 

@@ -74,7 +74,7 @@ pub struct Sample {
     /// bit 3 input rejected, bit 4 low fin authority).
     pub status: u8,
     /// Index of the active leg (way-point k to k + 1).
-    pub active_leg: u8,
+    pub active_leg: u32,
 }
 
 impl Sample {
