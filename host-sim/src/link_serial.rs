@@ -504,18 +504,19 @@ mod tests {
     #[test]
     fn the_case_study_rate_fits_115200_but_not_9600() {
         let b = link_budget(115_200, 10.0).expect("fits");
-        // 111 B down per step at 10 bits per byte and 10 Hz: 11,100 bit/s.
+        // 115 B down per step at 10 bits per byte and 10 Hz: 11,500 bit/s.
         let down = (protocol::MAX_ACTUATOR_FRAME + protocol::MAX_TELEMETRY_FRAME) as f64;
         assert!((b.busier_share - down * 100.0 / 115_200.0).abs() < 1e-12);
         assert!(b.warning().is_none());
         let e = link_budget(9600, 10.0).expect_err("too slow").to_string();
         assert!(e.contains("9600 baud cannot carry a 10 Hz loop"), "{e}");
-        assert!(e.contains("--baud 19200"), "{e}");
+        // 115 + 79 B a round trip need 19,400 bit/s: 19,200 is just too slow for lock-step.
+        assert!(e.contains("--baud 38400"), "{e}");
     }
 
     #[test]
     fn a_round_trip_longer_than_the_period_warns() {
-        // 19,200 baud at 15 Hz: the busier direction fits (87 %), the round trip (148 %) does not.
+        // 19,200 baud at 15 Hz: the busier direction fits (90 %), the round trip (152 %) does not.
         let b = link_budget(19_200, 15.0).expect("busier direction fits");
         assert!(b.busier_share <= 1.0 && b.round_trip_share > 1.0, "{b:?}");
         assert!(b
