@@ -6,6 +6,17 @@ use host_sim::runner::{run_in_process, RunOptions};
 use host_sim::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
+use std::process::ExitCode;
+
+mod cli;
+
+/// `println!` for this binary: stops printing, instead of panicking, once stdout is closed
+/// (`host-sim run | head -1`); the run goes on and writes its files (`cli` module doc).
+macro_rules! println {
+    ($($arg:tt)*) => {
+        cli::print_line(format_args!($($arg)*))
+    };
+}
 
 #[derive(Parser)]
 #[command(
@@ -55,11 +66,13 @@ enum Cmd {
         /// serial port (e.g. serial:/dev/ttyUSB0; raw 8N1 at --baud, no flow control).
         #[arg(long, default_value = "in-process", value_parser = parse_link)]
         link: LinkChoice,
-        /// Baud rate for --link serial:PATH; must carry the scenario's loop rate.
-        #[arg(long, default_value_t = host_sim::link_serial::DEFAULT_BAUD)]
-        baud: u32,
+        /// Baud rate for --link serial:PATH (default 115200); must carry the scenario's loop
+        /// rate. An error with any other link.
+        #[arg(long)]
+        baud: Option<u32>,
         /// Silence that ends a received burst on --link serial:PATH, ms (default: 32
         /// character times, at least 1 ms; raise it above a USB adapter's latency timer).
+        /// An error with any other link.
         #[arg(long)]
         idle_gap_ms: Option<f64>,
         /// Reply timeout per request and per lock-step exchange, s.
@@ -72,9 +85,9 @@ enum Cmd {
         )]
         firmware: PathBuf,
     },
-    /// Random starts in parallel (issue 6): writes DIR/montecarlo.json.
+    /// Random starts in parallel (docs/performance.md, Monte Carlo): writes DIR/montecarlo.json.
     Montecarlo {
-        /// Number of runs.
+        /// Number of runs, 1 to 1000000.
         #[arg(long, default_value_t = 1000)]
         runs: u64,
         /// Master seed (run i uses stream i).
@@ -83,7 +96,7 @@ enum Cmd {
         /// Output directory.
         #[arg(long, default_value = "out/montecarlo")]
         out: PathBuf,
-        /// Run length, s (the issue's criterion: 400).
+        /// Run length, s (the convergence criterion's default: 400).
         #[arg(long, default_value_t = host_sim::montecarlo::DURATION_S)]
         duration_s: f64,
         /// Leg speed, m/s (default: HUGIN 1000's nominal 4 kn).
@@ -92,7 +105,17 @@ enum Cmd {
     },
 }
 
-fn main() -> Result<()> {
+fn main() -> ExitCode {
+    match run_cli() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{}", cli::error_report(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_cli() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Montecarlo {
             runs,
@@ -101,6 +124,7 @@ fn main() -> Result<()> {
             duration_s,
             speed_mps,
         } => {
+            cli::check_runs(runs)?;
             anyhow::ensure!(
                 duration_s > 0.0 && duration_s <= 10_000.0,
                 "--duration-s {duration_s} is out of range (0, 10000]"
@@ -151,6 +175,15 @@ fn main() -> Result<()> {
                 timeout_s.is_finite() && timeout_s > 0.0 && timeout_s <= 3600.0,
                 "--timeout-s {timeout_s} is out of range (0, 3600]"
             );
+            let kind = match &link {
+                LinkChoice::InProcess => cli::LinkKind::InProcess,
+                LinkChoice::Pty => cli::LinkKind::Pty,
+                LinkChoice::Serial(_) => cli::LinkKind::Serial,
+            };
+            cli::check_serial_only_options(kind, baud, idle_gap_ms)?;
+            if kind == cli::LinkKind::Pty {
+                cli::check_board_image(&firmware)?;
+            }
             let s = match scenario {
                 Some(p) => Scenario::load(&p)?,
                 None => Scenario::case_study()?,
@@ -176,7 +209,10 @@ fn main() -> Result<()> {
                     ));
                     host_sim::runner::run(&s, board, &opts, &mut progress)?
                 }
-                LinkChoice::Serial(path) => run_serial(&s, path, baud, idle_gap_ms, &opts, &bar)?,
+                LinkChoice::Serial(path) => {
+                    let baud = baud.unwrap_or(host_sim::link_serial::DEFAULT_BAUD);
+                    run_serial(&s, path, baud, idle_gap_ms, &opts, &bar)?
+                }
                 LinkChoice::InProcess => run_in_process(&s, &opts, &mut progress)?,
             };
             bar.finish();

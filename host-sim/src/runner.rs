@@ -9,7 +9,6 @@ use crate::report::{mode_code, summarize, Sample, Summary};
 use crate::scenario::Scenario;
 use crate::sensors::{time_ms, SensorModel};
 use crate::session::{Capture, Session, SessionError};
-use crate::vehicle::load_vehicle;
 use anyhow::{bail, Context, Result};
 use firmware::guidance::LegFrame;
 use firmware::link::FirmwareLink;
@@ -63,7 +62,9 @@ impl Default for RunOptions {
 /// The nominal (firmware) and truth (plant) vehicles of a scenario.
 pub fn vehicles(s: &Scenario) -> Result<(VehicleParams, VehicleParams)> {
     let path = s.vehicle_path();
-    let nominal = load_vehicle(&path).with_context(|| format!("vehicle of scenario {}", s.name))?;
+    let nominal = s
+        .nominal_vehicle()
+        .with_context(|| format!("vehicle of scenario {}", s.name))?;
     let truth = s.mismatch.apply(&nominal, &path)?;
     Ok((nominal, truth))
 }

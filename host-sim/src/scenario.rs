@@ -104,6 +104,11 @@ pub struct Scenario {
     /// Directory the relative paths are resolved against (set by the loader).
     #[serde(skip)]
     pub base_dir: PathBuf,
+    /// Set by [`Scenario::case_study`]: the scenario is the copy embedded in the binary, so
+    /// its `vehicle` is looked up in the embedded vehicle files first
+    /// ([`Scenario::nominal_vehicle`]), not on disk.
+    #[serde(skip)]
+    pub embedded: bool,
 }
 
 fn default_rate() -> f64 {
@@ -146,7 +151,16 @@ pub enum ScenarioError {
 /// The scenario shipped as the paper's case study (section VI).
 pub const CASE_STUDY_TOML: &str = include_str!("../scenarios/hugin-case-study.toml");
 
-/// Directory of the shipped scenarios.
+/// Vehicle files embedded in the binary: the path the embedded case study names one with,
+/// the name errors give it, and its text.
+const EMBEDDED_VEHICLES: &[(&str, &str, &str)] = &[(
+    "../vehicles/hugin-1000.toml",
+    "host-sim/vehicles/hugin-1000.toml (embedded)",
+    crate::vehicle::HUGIN_1000_TOML,
+)];
+
+/// Directory of the shipped scenarios in the source tree this crate was built from (for
+/// tests and examples; the binary's default scenario does not depend on it).
 pub fn scenarios_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
 }
@@ -163,13 +177,31 @@ impl Scenario {
         Self::parse(&text, path, base)
     }
 
-    /// The shipped case study.
+    /// The shipped case study, embedded with its vehicle file: it loads and runs without the
+    /// source tree (a relative path given to it later resolves against the current
+    /// directory).
     pub fn case_study() -> Result<Self, ScenarioError> {
-        Self::parse(
+        let mut s = Self::parse(
             CASE_STUDY_TOML,
-            Path::new("hugin-case-study.toml"),
-            scenarios_dir(),
-        )
+            Path::new("hugin-case-study.toml (embedded)"),
+            PathBuf::new(),
+        )?;
+        s.embedded = true;
+        Ok(s)
+    }
+
+    /// The firmware's nominal vehicle: the embedded file for the embedded case study's own
+    /// vehicle path, otherwise the file at [`Scenario::vehicle_path`].
+    pub fn nominal_vehicle(
+        &self,
+    ) -> Result<firmware::model::VehicleParams, crate::vehicle::VehicleError> {
+        let embedded = EMBEDDED_VEHICLES
+            .iter()
+            .find(|(p, _, _)| self.embedded && self.vehicle == Path::new(p));
+        match embedded {
+            Some((_, name, text)) => crate::vehicle::parse_vehicle(text, Path::new(name)),
+            None => crate::vehicle::load_vehicle(self.vehicle_path()),
+        }
     }
 
     /// Parses scenario text; `path` names it in errors, `base_dir` resolves relative paths.
