@@ -2,17 +2,17 @@
 //!
 //! # Design
 //! `Autopilot::step` is the fixed-rate loop body: one call per fresh sensor frame, using the
-//! frame's timestamp as its clock (lock-step, DESIGN.md 2). It never fails: faults become mode
+//! frame's timestamp as its clock (docs/design.md, Lock-step). It never fails: faults become mode
 //! changes and status flags, and every output is finite and within the actuator limits.
 //! Requests (mission, parameters, commands) are handled by [`Autopilot::handle`], which
 //! validates and synthesises before anything takes effect; a rejected request leaves the
 //! previous mission and gains active. Board time (a timer) reaches the loop through
 //! [`Autopilot::board_tick`], which detects that frames stopped.
 //!
-//! Modes (DESIGN.md 5): `Idle -> Armed -> Tracking -> Complete`, `Failsafe` from any mode.
-//! Failsafe output: propeller stopped, rudders neutral. A stale or invalid-sensor failsafe
-//! recovers by itself after `recovery_frames` good frames, with a clean controller state; an
-//! abort or an envelope violation needs a new Arm.
+//! Modes (docs/design.md, Modes and failsafes): `Idle -> Armed -> Tracking -> Complete`, `Failsafe`
+//! from any mode. Failsafe output: propeller stopped, rudders neutral. A stale or invalid-sensor
+//! failsafe recovers by itself after `recovery_frames` good frames, with a clean controller state;
+//! an abort or an envelope violation needs a new Arm.
 
 use crate::config::AutopilotConfig;
 use crate::control::{

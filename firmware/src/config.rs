@@ -70,7 +70,7 @@ impl Default for AutopilotConfig {
 }
 
 /// Default tuning for the HUGIN-1000 approximation, chosen on the realistic case study
-/// (README, "Deviations from the paper", item 10).
+/// (docs/deviations.md, item 10).
 pub const DEFAULT_TUNING: ControllerTuning = ControllerTuning {
     surge_pitch_poles: [-0.3, -0.35, -0.6, -0.7],
     yaw_poles: [-0.4, -0.6],

@@ -2,7 +2,8 @@
 //! sliding-mode controllers designed by pole placement and a zero-eigenvalue sliding surface.
 //!
 //! Method: E. Børhaug and K. Y. Pettersen, "Cross-track control for underactuated autonomous
-//! vehicles", IEEE CDC 2005 (`shared/reference/cross-track-paper.md`).
+//! vehicles", Proceedings of the 44th IEEE Conference on Decision and Control (CDC), 2005;
+//! how this crate implements it: docs/design.md, deviations from it: docs/deviations.md.
 #![no_std]
 // `deny`, not `forbid`: `math::sqrt` is the one `allow`ed exception (the FPU's `vsqrt.f32`).
 #![deny(unsafe_code)]

@@ -6,7 +6,7 @@
 //! depend on `nu_r` only), while the guidance's track-error rates are motion over the ground.
 //! The two differ by the current `v_c` (NED): `v_ground = v_r + R^T v_c` in body axes. Feeding
 //! the over-ground velocity into the dynamics makes the yaw surface fight the current (a
-//! 0.2 m/s cross current drove the vehicle 370 m off the track, issue 6).
+//! 0.2 m/s cross current drove the vehicle 370 m off the track; docs/deviations.md, item 11).
 //!
 //! # Design
 //! - The sensor frame carries the over-ground body velocity (INS, DVL bottom track) and, when

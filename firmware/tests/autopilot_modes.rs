@@ -1,5 +1,5 @@
-//! The mode machine and the request path of `Autopilot::handle` (DESIGN.md 5, issue 6):
-//! arming rules, start/abort/re-arm, upload validation with "the previous mission and
+//! The mode machine and the request path of `Autopilot::handle` (docs/design.md, Modes and
+//! failsafes): arming rules, start/abort/re-arm, upload validation with "the previous mission and
 //! parameters stay active" shown by behaviour, speed override, shutdown and mission completion.
 //!
 //! "Shown by behaviour" means: two autopilots fed identical sensor frames give identical

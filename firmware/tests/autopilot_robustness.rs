@@ -1,5 +1,5 @@
-//! Failsafes and robustness of the loop (DESIGN.md 5, issues 3 and 6): staleness in frame time
-//! and board time with clean recovery, the invalid-sensor grace, out-of-order frames, the
+//! Failsafes and robustness of the loop (docs/design.md, Modes and failsafes): staleness in frame
+//! time and board time with clean recovery, the invalid-sensor grace, out-of-order frames, the
 //! operating envelope, rudder slew, and two property tests: `step()` for any input sequence and
 //! `FirmwareLink::on_bytes` for any byte stream.
 mod common;
@@ -990,8 +990,9 @@ fn check_sequence(inputs: &[(Input, Clock)], seen: &Cell<Seen>) -> Result<(), Te
 const STEP_CASES: u32 = 256;
 const STEP_FRAMES: std::ops::Range<usize> = 150..250;
 
-/// Issue 3 "Must show": `step()` output is finite and within the actuator limits for any
-/// input, and while tracking the propeller never reverses; >= 10^4 frames in total.
+/// docs/design.md, Modes and failsafes, "Outputs": `step()` output is finite and within the
+/// actuator limits for any input, and while tracking the propeller never reverses; >= 10^4 frames
+/// in total.
 #[test]
 fn step_output_is_finite_and_within_limits_for_any_input_sequence() {
     let seen = Cell::new(Seen::default());

@@ -1,9 +1,9 @@
 //! Monte Carlo over random initial states: the paper's global-stability claim, measured.
 //!
 //! # Design
-//! - Random starts (issue 6): |y0|, |z0| <= 200 m from a long straight leg, any heading,
-//!   pitch within +-30 deg, surge u0 in [0, 2] m/s; a constant leg speed (default
-//!   [`LEG_SPEED_MPS`], HUGIN 1000's nominal 4 kn) for 400 s.
+//! - Random starts (README, "Faults, Monte Carlo, currents"): |y0|, |z0| <= 200 m from a long
+//!   straight leg, any heading, pitch within +-30 deg, surge u0 in [0, 2] m/s; a constant leg speed
+//!   (default [`LEG_SPEED_MPS`], HUGIN 1000's nominal 4 kn) for 400 s.
 //! - Run `i` draws its start from ChaCha8 stream `i` of `seed`, so a run replays on its own
 //!   (`runs` and the parallel order do not change it).
 //! - A run converged when |y| and |z| stay below [`CONVERGED_M`] from some time to the end
@@ -30,7 +30,7 @@ pub const MAX_U0_MPS: f64 = 2.0;
 /// study's final 1.5 m/s the fins hold only ~21 deg of pitch, which bounds the climb rate
 /// near 0.47 m/s (tests/tests/montecarlo.rs).
 pub const LEG_SPEED_MPS: f64 = 2.058;
-/// Run length of the issue's criterion, s.
+/// Run length of the convergence criterion, s (README, "Faults, Monte Carlo, currents").
 pub const DURATION_S: f64 = 400.0;
 /// Depth of the leg, m (deeper than `MAX_OFFSET_M`, so no start is above the surface).
 pub const LEG_DEPTH_M: f64 = 300.0;
@@ -197,7 +197,7 @@ pub fn run_one(
     }
 }
 
-/// Runs `runs` random starts of `duration_s` (the issue: [`DURATION_S`]) in parallel;
+/// Runs `runs` random starts of `duration_s` (default [`DURATION_S`]) in parallel;
 /// `progress` is called once per finished run.
 pub fn run_many(
     base: &Scenario,

@@ -1,6 +1,6 @@
 //! The lock-step runner: the simulator owns time; it sends sensor frame k, waits for the
 //! command answering frame k (matched by sequence number), then integrates one control
-//! period (DESIGN.md 2, as PX4's lock-step does).
+//! period (docs/design.md, Lock-step, as PX4's lock-step does).
 
 use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::{InProcessLink, Link};

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 /// The shipped HUGIN 1000 approximation, embedded so tests and benchmarks need no path.
 ///
 /// It is an APPROXIMATION (scaled REMUS 100 coefficients), see the file's header and
-/// `shared/reference/VEHICLE-DATA.md`.
+/// docs/vehicle-model.md.
 pub const HUGIN_1000_TOML: &str = include_str!("../vehicles/hugin-1000.toml");
 
 /// Directory holding the shipped vehicle files (`host-sim/vehicles`).

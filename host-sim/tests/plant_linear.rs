@@ -1,7 +1,7 @@
 //! Open-loop linearisation about straight, level flight at U0 against a hand derivation
 //! from the vehicle parameters (params.rs force model, C from M per Fossen (2011) Theorem
 //! 3.2 linearised about nu = (U0, 0, ..., 0), restoring Fossen (2011) eq. (4.6)), and the
-//! eigenvalues `shared/reference/VEHICLE-DATA.md` quotes for the scaled-REMUS HUGIN:
+//! eigenvalues docs/vehicle-model.md quotes for the scaled-REMUS HUGIN:
 //! about +0.37 /s (sway-yaw) and +0.13 +- 0.26i /s (heave-pitch) at 4 kn, fin_scale = 1.
 
 use host_sim::actuators::ActuatorPosition;

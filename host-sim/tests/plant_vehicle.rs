@@ -27,7 +27,7 @@ fn err_text(text: &str) -> String {
 fn shipped_vehicle_loads_and_matches_the_embedded_copy() {
     let from_disk = load_vehicle(vehicles_dir().join("hugin-1000.toml")).unwrap();
     assert_eq!(from_disk, hugin_1000().unwrap());
-    // Spot values from shared/reference/hugin-1000-approx.toml.
+    // Spot values of the scaled REMUS set (docs/vehicle-model.md).
     assert_eq!(from_disk.mass.m22, 2555.6);
     assert_eq!(from_disk.actuation.rpm_max, 230.0);
     assert!((f64::from(from_disk.actuation.rudder_max_rad).to_degrees() - 20.0).abs() < 1e-5);

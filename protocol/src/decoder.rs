@@ -95,8 +95,9 @@ impl<T: DeserializeOwned, const N: usize> Decoder<T, N> {
     ///
     /// Why: [`VehicleBound`] is sized by its largest variant (a mission upload, over 500
     /// bytes), and every `Result`/`Option` layer a returned message passes through is a copy of
-    /// that whole size, also for a 70-byte sensor frame (issue 7: ~3,000 instructions per
-    /// frame on the Cortex-M4F). The firmware keeps one slot and handles the message in place.
+    /// that whole size, also for a 70-byte sensor frame (CHANGELOG.md, session 4: ~3,000
+    /// instructions per frame on the Cortex-M4F). The firmware keeps one slot and handles the
+    /// message in place.
     pub fn push_into<'s>(
         &mut self,
         byte: u8,

@@ -57,8 +57,8 @@ where
 
 /// postcard's `CrcModifier` for CRC-32C with `try_extend`: postcard hands a multi-byte field
 /// (an `f32`, a varint) over as one slice, and `CrcModifier` digests it a byte at a time, one
-/// `Digest::update` call each; here it is one call per field (issue 7: the transmit path's CRC
-/// per byte). The bytes out are the same (golden tests).
+/// `Digest::update` call each; here it is one call per field (CHANGELOG.md, session 4: the transmit
+/// path's CRC per byte). The bytes out are the same (golden tests).
 struct Crc32c<B> {
     inner: B,
     digest: crc::Digest<'static, u32>,

@@ -2,7 +2,7 @@
 //! by the real firmware through the real protocol in lock-step.
 //!
 //! Figures asserted here are the ones this firmware reaches on the HUGIN-1000 approximation
-//! (README, "Case study"). The issue's vertical figure (|z| < 0.5 m by 60 s) is kept as an
+//! (README, "Case study"). The target vertical figure (|z| < 0.5 m by 60 s) is kept as an
 //! ignored test with the measured value: at 1.25 m/s the dive rudder cannot hold more than
 //! about 15 deg of pitch against the BG restoring moment, so the climb rate is bounded near
 //! 0.3 m/s and 30 m take about 100 s.
@@ -28,7 +28,7 @@ fn case_study_converges_on_the_realistic_plant() {
     let y = &s.cross_track;
     let z = &s.vertical_track;
     assert!(s.duration_s > 149.0, "ran {} s", s.duration_s);
-    // Horizontal: the issue's figures.
+    // Horizontal: the target figures (README, "Case study").
     assert!(
         t(y.time_below_0_5m_s) <= 80.0,
         "|y| < 0.5 m only from {:?} s",
@@ -36,7 +36,7 @@ fn case_study_converges_on_the_realistic_plant() {
     );
     assert!(y.overshoot_m <= 1.0, "y overshoot {} m", y.overshoot_m);
     assert!(y.final_abs_m < 0.05, "final |y| {} m", y.final_abs_m);
-    // Vertical: the figures this plant allows (measured 101.4 s; issue: 60 s, ignored test).
+    // Vertical: the figures this plant allows (measured 101.4 s; target: 60 s, ignored test).
     assert!(
         t(z.time_below_0_5m_s) <= 105.0,
         "|z| < 0.5 m only from {:?} s",
@@ -63,7 +63,7 @@ fn case_study_converges_on_the_realistic_plant() {
 }
 
 #[test]
-#[ignore = "physics: measured |z| < 0.5 m from 101.4 s (issue: <= 60 s); at 1.25 m/s the \
+#[ignore = "physics: measured |z| < 0.5 m from 101.4 s (target: <= 60 s); at 1.25 m/s the \
             dive rudder saturates holding ~15 deg pitch against BG, climb rate ~0.31 m/s"]
 fn case_study_meets_the_issue_vertical_figure() {
     let (s, _) = case_study();

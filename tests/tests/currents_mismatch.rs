@@ -1,5 +1,5 @@
 //! A current across the track (plain and integral LOS) and a plant whose damping and fin
-//! coefficients are 30 % off the firmware's model (issue 6).
+//! coefficients are 30 % off the firmware's model (README, "Faults, Monte Carlo, currents").
 //!
 //! The sensor frames carry the over-ground body velocity (guidance) and the DVL water-track
 //! velocity (dynamics); the firmware estimates the current from the two and bridges
@@ -94,7 +94,7 @@ fn plain_los_settles_at_the_theoretical_offset_under_a_cross_current() {
         .map(|x| (x.cross_track_m - y_ss).abs())
         .fold(0.0, f64::max);
     println!("plain LOS: y_ss {y_ss:.4} m (theory {theory:.4} m), spread {spread:.2e} m");
-    // Measured: 2.6907 m (theory 2.6907 m), spread 4e-7 m. The issue asks for 10 %; the
+    // Measured: 2.6907 m (theory 2.6907 m), spread 4e-7 m. The target is 10 %; the
     // figure is within 1 %, held at 2 % here.
     // The current pushes east (+y); the vehicle settles down-current.
     assert!(

@@ -15,7 +15,7 @@ use host_sim::runner::{run, run_in_process, RunOptions};
 use host_sim::scenario::Scenario;
 use serde_json::Value;
 
-/// Relative tolerance on every summary metric (issue 5).
+/// Relative tolerance on every summary metric (docs/hil.md, Emulated board).
 const REL_TOL: f64 = 0.01;
 /// Absolute floor for metrics that are zero in one of the runs (a share of 0 %, a 0 m
 /// overshoot), in the metric's own unit: 1 % of zero is zero.

@@ -1,5 +1,6 @@
-//! The loop against injected faults (issue 6): a lossy, corrupting link, a 2 s outage and
-//! bad sensor values, each on the case study flown by the real firmware in lock-step.
+//! The loop against injected faults (README, "Faults, Monte Carlo, currents"): a lossy, corrupting
+//! link, a 2 s outage and bad sensor values, each on the case study flown by the real firmware in
+//! lock-step.
 //!
 //! Longer runs: `host-sim run <scenario with a [faults] section>`.
 

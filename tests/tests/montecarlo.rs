@@ -1,5 +1,6 @@
-//! Monte Carlo over random starts (issue 6): the paper's global-stability claim, measured on
-//! 100-run subsets of `host_sim::montecarlo`. The issue's 1,000 runs:
+//! Monte Carlo over random starts (README, "Faults, Monte Carlo, currents"): the paper's
+//! global-stability claim, measured on 100-run subsets of `host_sim::montecarlo`. The full
+//! 1,000 runs:
 //! `cargo run --profile fast -p host-sim -- montecarlo --runs 1000 --seed 1 --out out/mc`
 //! (add `--speed-mps 1.5` for the slow case).
 //!

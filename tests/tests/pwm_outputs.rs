@@ -146,8 +146,8 @@ fn case_study_outputs_follow_commands_and_go_neutral_in_failsafe() {
         steer_moved |= st.abs_diff(1500) > 50;
         ahead += usize::from(*th > 1500);
     }
-    // The case study saturates the dive rudder for much of the climb (README), turns, and
-    // runs the propeller ahead (no reversal while tracking).
+    // The case study saturates the dive rudder for much of the climb (docs/deviations.md), turns,
+    // and runs the propeller ahead (no reversal while tracking).
     assert!(
         dive_at_end > 100,
         "dive rudder at a pulse end {dive_at_end} times"

@@ -4,7 +4,7 @@
 //! `u1 = -K1 (x1 - x1d)[0..4] + u10` (eq. (29)) with
 //! `u10 = g1 (-h1^T A1bar x1d - h1^T f1bar + h1^T x1d_dot - k_sigma1 sigma1)` (eq. (33),
 //! `g1` the weighted pseudo-inverse from synthesis) and `sigma1 = h1^T (x1 - x1d)` (eq. (31)).
-//! Deviations from the paper, each measured in the case study (README, "Deviations"):
+//! Deviations from the paper, each measured in the case study (docs/deviations.md):
 //! - a surge feed-forward `T_ff = (u_d_dot - (A1 x1d)_u - f1_u) / B[u, T]` is added to the
 //!   thrust (its effect on sigma1 is included in the bracket), so the drag is met by the
 //!   model rather than by a wound-up integral;

@@ -2,8 +2,9 @@
 //!
 //! `x2 = (v, r, psi)`, `x2d = (0, r_d, psi_d)`, `u2 = -k2bar^T (x2 - x2d) + u20`,
 //! `u20 = g2 (-h2^T A2bar x2d - h2^T f2bar + h2^T x2d_dot - k_sigma2 sigma2)`,
-//! `sigma2 = h2^T (x2 - x2d)`. `f2bar = (f_v, f_r, (1 - cos theta)/cos theta r)` (DESIGN.md 3:
-//! the paper prints f1 in the second row). The heading error is wrapped to (-pi, pi].
+//! `sigma2 = h2^T (x2 - x2d)`. `f2bar = (f_v, f_r, (1 - cos theta)/cos theta r)`
+//! (docs/deviations.md, item 2: the paper prints f1 in the second row). The heading error is
+//! wrapped to (-pi, pi].
 
 use crate::gains::ScheduledGains;
 use crate::math::{cos, wrap_pi};

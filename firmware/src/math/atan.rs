@@ -4,7 +4,7 @@
 //! Octant reduction, then one minimax polynomial: `atan2(y, x)` reduces to
 //! `t = min(|x|, |y|) / max(|x|, |y|)` in `[0, 1]`, `atan t = t + t^3 P(t^2)` with `P` of
 //! degree 7 (relative error of the real-coefficient polynomial 1.7e-8 on `[0, 1]`, fitted by
-//! Lawson's weighted least squares in mpmath for issue 7, rounded to `f32`), and the octant
+//! Lawson's weighted least squares in mpmath for this module, rounded to `f32`), and the octant
 //! is undone with `pi/2 - a`, `pi/2 + a` or `pi - a`, each constant split in a high and a
 //! low `f32` part so that the final rounding dominates. One division, no `f64`.
 //! `asin x = atan2(x, sqrt((1 - x)(1 + x)))`, which stays well conditioned near `|x| = 1`.

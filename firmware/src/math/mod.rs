@@ -1,5 +1,5 @@
 //! Bounded `f32` math for the loop: angle helpers, and fast `sin`/`cos`, `atan`/`atan2`,
-//! `asin` and `sqrt` that replace libm's on the step's path (issue 7).
+//! `asin` and `sqrt` that replace libm's on the step's path (docs/design.md, Loop functions).
 //!
 //! Every function here is total: finite inputs give finite outputs, and NaN and infinite
 //! inputs are documented per function. Each approximation has a documented maximum error over

@@ -2,9 +2,9 @@
 //!
 //! # Design
 //! libm's `sqrtf` is a bit-by-bit integer algorithm (about 80 instructions on the Cortex-M4F,
-//! issue 7); the FPv4-SP unit computes the same correctly rounded result in 14 cycles. Both
-//! paths are IEEE 754 `squareRoot` in round-to-nearest, so the host tests of the portable path
-//! pin the target's results bit for bit, with one hardware caveat: with the FPSCR's
+//! measured on the emulated board); the FPv4-SP unit computes the same correctly rounded result in
+//! 14 cycles. Both paths are IEEE 754 `squareRoot` in round-to-nearest, so the host tests of the
+//! portable path pin the target's results bit for bit, with one hardware caveat: with the FPSCR's
 //! flush-to-zero bit set (it is clear after reset, and nothing here sets it) a subnormal input
 //! reads as 0.
 //!

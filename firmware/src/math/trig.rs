@@ -2,7 +2,8 @@
 //!
 //! # Design
 //! libm's `sinf`/`cosf` evaluate in `f64`, which the Cortex-M4F does in software (about
-//! 1,200 instructions per call, measured in issue 7). Here everything is `f32` arithmetic:
+//! 1,200 instructions per call, measured on the emulated board; CHANGELOG.md, session 3). Here
+//! everything is `f32` arithmetic:
 //!
 //! - **Reduction** `x = k pi/2 + r`, `|r| <= pi/4` (plus rounding). For `|x| < 4096`
 //!   (Cody-Waite): `k = round(x 2/pi)`, `r = ((x - k C1) - k C2) - k C3` with
@@ -13,7 +14,7 @@
 //! - **Kernels** on `[-pi/4, pi/4]`: `sin r = r + r^3 (S1 + S2 r^2 + S3 r^4)` (relative error
 //!   of the real-coefficient polynomial 3.8e-9) and `cos r = 1 + r^2 (C1 + ... + C4 r^6)`
 //!   (absolute error 5.4e-11), coefficients fitted (Lawson's weighted least squares, mpmath)
-//!   for issue 7 and rounded to `f32`. Evaluation rounding (about 1 ulp) dominates.
+//!   for this module and rounded to `f32`. Evaluation rounding (about 1 ulp) dominates.
 //!
 //! Accuracy, over every finite `f32` (tests in `firmware/tests/fast_math.rs`): absolute error
 //! at most [`SIN_COS_MAX_ABS_ERROR`] against the exact `sin`/`cos`, results in `[-1, 1]`.

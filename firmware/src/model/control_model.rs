@@ -1,9 +1,9 @@
 //! The 5-DOF control model of eqs. (1b) and (25), roll neglected, `nu = (u, v, w, q, r)`.
 //!
 //! `nu_dot = A(u_s) nu + B(u_s) tau + f(nu, theta)` with `A = -M^-1 D(u_s)`,
-//! `B = M^-1 B_tau(u_s)` and `f = M^-1 (-C(nu) nu - D_n(nu) nu - g(theta))` (DESIGN.md 3: the
-//! paper drops the sign of A). Deviation from the paper, and why: the paper freezes D and
-//! B_tau at one speed; physically hull lift scales with `u` and fin force with `u|u|`
+//! `B = M^-1 B_tau(u_s)` and `f = M^-1 (-C(nu) nu - D_n(nu) nu - g(theta))` (docs/deviations.md,
+//! item 1: the paper drops the sign of A). Deviation from the paper, and why: the paper freezes D
+//! and B_tau at one speed; physically hull lift scales with `u` and fin force with `u|u|`
 //! (params.rs), so here the linear part is evaluated at a scheduling speed `u_s` and the
 //! difference to the true speed goes into `f`. With `u_s = u` the model is exact up to the
 //! neglected roll; with `u_s = U0` it is the paper's constant-coefficient model.
@@ -13,11 +13,11 @@
 //! every step. D is affine in `|u_s|` and `u_s` and B_tau affine in `u_s|u_s|`, so
 //! `A(u_s) = A_0 + |u_s| A_abs + u_s A_u` and `B(u_s) = B_0 + u_s|u_s| B_2` exactly, with the
 //! pieces `-M^-1 D_*` and `M^-1 B_tau,*` computed once in f64 when the model is built and
-//! rounded to `T`; the step only scales and adds (issue 7: rebuilding and multiplying the 5x5
-//! matrices every step cost ~8,000 instructions on the Cortex-M4F). M, D and B_tau couple
-//! nothing between `(u, w, q)` and `(v, r)`, so the pieces are kept as those two blocks, and
-//! `f`'s speed remainder is `(|u| - |u_s|) A_abs nu + (u - u_s) A_u nu`. This is the same
-//! model, not an approximation: [`ControlModel::a_matrix`] and [`ControlModel::b_matrix`] keep
+//! rounded to `T`; the step only scales and adds (CHANGELOG.md, session 4: rebuilding and
+//! multiplying the 5x5 matrices every step cost ~8,000 instructions on the Cortex-M4F). M, D and
+//! B_tau couple nothing between `(u, w, q)` and `(v, r)`, so the pieces are kept as those two
+//! blocks, and `f`'s speed remainder is `(|u| - |u_s|) A_abs nu + (u - u_s) A_u nu`. This is the
+//! same model, not an approximation: [`ControlModel::a_matrix`] and [`ControlModel::b_matrix`] keep
 //! the defining formula, and `firmware/tests/control_model.rs` checks the blocks against an f64
 //! recomputation at 1,401 speeds (f32: within 1 ulp of each row's size).
 
@@ -278,7 +278,7 @@ impl<T: RealField + Copy> ControlModel<T> {
     }
 
     /// Actuator configuration B_tau(u_s), columns (T, delta_D, delta_S), fin force ~ u_s|u_s|
-    /// (section VI with the rudder columns in their corrected places, DESIGN.md 3).
+    /// (section VI with the rudder columns in their corrected places, docs/deviations.md, item 2).
     pub fn actuation(&self, u_s: T) -> Mat5x3<T> {
         self.p.actuation(u_s)
     }

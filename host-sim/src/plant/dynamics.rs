@@ -215,8 +215,8 @@ pub fn damping_force(model: &Model, nu_r: &Vector6<f64>) -> Vector6<f64> {
 }
 
 /// Control forces tau (right-hand side): thrust along x, and the fin forces from the rudder
-/// angles, params.rs module doc / Børhaug & Pettersen (2005) B_tau (corrected, DESIGN.md 3):
-/// `Y = L s_fin delta_S`, `N = x_f Y`, `Z = -L s_fin delta_D`, `M = -x_f Z`, with
+/// angles, params.rs module doc / Børhaug & Pettersen (2005) B_tau (corrected, docs/deviations.md,
+/// item 2): `Y = L s_fin delta_S`, `N = x_f Y`, `Z = -L s_fin delta_D`, `M = -x_f Z`, with
 /// `s_fin = u_r|u_r|` (realistic) or `U0^2` (paper form).
 pub fn control_force(model: &Model, nu_r: &Vector6<f64>, act: &ActuatorPosition) -> Vector6<f64> {
     let (_, _, s_fin) = model.lift_speeds(nu_r[0]);

@@ -1,8 +1,8 @@
 //! `trajectory.csv`: one row per [`Sample`], a header row whose names carry the units.
 //!
 //! # Design
-//! [`COLUMNS`] is the one definition of the file's layout: the required columns first
-//! in their required order, then the rest, then the text column `mode_name`. Numbers are
+//! [`COLUMNS`] is the one definition of the file's layout: the required columns first
+//! in their fixed order, then the rest, then the text column `mode_name`. Numbers are
 //! written with Rust's shortest round-trip formatting, so parsing a cell gives back the exact
 //! `f64` (non-finite values appear as `NaN`, `inf`, `-inf`). Integer fields (mode, status,
 //! active leg) are written as integers.

@@ -1,5 +1,5 @@
 //! PNG plots of a run in the spirit of the paper's Fig. 2 (Lapierre-style cross-track case
-//! study, `shared/reference/cross-track-paper.md` section VI), drawn with `plotters`.
+//! study, Børhaug and Pettersen, IEEE CDC 2005, section VI), drawn with `plotters`.
 //!
 //! # Design
 //! Text is rendered with Noto Sans embedded in the binary (crate `ttf-noto-sans`, through

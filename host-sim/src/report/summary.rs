@@ -1,5 +1,5 @@
 //! Figures of merit of a run: convergence times, overshoot, residual errors, speed settling,
-//! saturation and attitude extremes (the table the issue asks for, and `summary.json`).
+//! saturation and attitude extremes (the printed table and `summary.json`).
 //!
 //! # Design
 //! All metrics are computed from the recorded samples alone, so they can be recomputed from

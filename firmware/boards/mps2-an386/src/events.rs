@@ -1,6 +1,6 @@
 //! defmt event log (feature `defmt`): mode changes with failsafe reasons, link counters, and
 //! a shutdown summary, as defmt frames on the semihosting stdout. Decode on the host with
-//! `defmt-print -e ELF` (README, "Emulated board and serial link").
+//! `defmt-print -e ELF` (docs/hil.md, "The board's defmt log").
 //!
 //! # Design
 //! Every frame carries the board time (`defmt::timestamp!` in main.rs, ms since boot).

@@ -4,7 +4,7 @@
 //! # Design
 //! - **Loop.** A polling main loop: bytes waiting on UART0 go to [`FirmwareLink::on_bytes`],
 //!   which runs one autopilot step per sensor frame and writes the replies back to the UART.
-//!   The sensor frame is the tick (DESIGN.md 2); the board itself has no loop timer.
+//!   The sensor frame is the tick (docs/design.md, Lock-step); the board itself has no loop timer.
 //! - **Board time.** SysTick interrupts at 1 kHz from the 25 MHz system clock and counts
 //!   milliseconds; every loop pass calls [`FirmwareLink::tick`], so the stale-frame watchdog
 //!   fires in board time when frames stop (a stalled link puts the vehicle into failsafe).

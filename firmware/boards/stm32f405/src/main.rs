@@ -10,9 +10,9 @@
 //!   84 MHz), APB2 84 MHz. The crystal is a board assumption: set [`HSE_HZ`] to yours.
 //! - **Loop.** Frame-driven, as on mps2-an386: bytes from the host go to
 //!   [`FirmwareLink::on_bytes`], which runs one autopilot step per sensor frame (the sensor
-//!   frame is the tick, DESIGN.md 2) and writes the replies to USART2. Every pass also calls
-//!   [`FirmwareLink::tick`] with SysTick board milliseconds (the stale-frame watchdog: frames
-//!   stopping put the vehicle into failsafe in board time), writes the autopilot's last
+//!   frame is the tick, docs/design.md, Lock-step) and writes the replies to USART2. Every pass
+//!   also calls [`FirmwareLink::tick`] with SysTick board milliseconds (the stale-frame watchdog:
+//!   frames stopping put the vehicle into failsafe in board time), writes the autopilot's last
 //!   command to the PWM outputs, feeds the IWDG and, with no byte waiting, sleeps (`wfi`)
 //!   until the next interrupt (a received byte, or SysTick within 1 ms).
 //! - **Outputs.** [`firmware::pwm`] maps the command to pulses (its docs give the
