@@ -53,7 +53,7 @@ fn parse_link(s: &str) -> Result<LinkChoice, String> {
 enum Cmd {
     /// Run one scenario (default: the paper's HUGIN case study) and write the report.
     Run {
-        /// Scenario TOML file (default: host-sim/scenarios/hugin-case-study.toml).
+        /// Scenario TOML file (default: the paper's case study, embedded in the binary).
         scenario: Option<PathBuf>,
         /// Output directory for trajectory.csv, summary.json and the plots.
         #[arg(long, default_value = "out/case-study")]
@@ -85,7 +85,8 @@ enum Cmd {
         )]
         firmware: PathBuf,
     },
-    /// Random starts in parallel (docs/performance.md, Monte Carlo): writes DIR/montecarlo.json.
+    /// Random starts in parallel, the paper's global-stability claim measured: writes
+    /// DIR/montecarlo.json.
     Montecarlo {
         /// Number of runs, 1 to 1000000.
         #[arg(long, default_value_t = 1000)]
@@ -96,7 +97,8 @@ enum Cmd {
         /// Output directory.
         #[arg(long, default_value = "out/montecarlo")]
         out: PathBuf,
-        /// Run length, s (the convergence criterion's default: 400).
+        /// Run length, s; a run converged if |y| and |z| stay below 0.5 m from some time to the
+        /// end.
         #[arg(long, default_value_t = host_sim::montecarlo::DURATION_S)]
         duration_s: f64,
         /// Leg speed, m/s (default: HUGIN 1000's nominal 4 kn).
