@@ -7,8 +7,9 @@
 //!   SIGPIPE, so `std::println!` would panic on the next line (exit 101). The binary's
 //!   `println!` (a macro in `main.rs` that shadows std's) goes through [`print_line`]: the
 //!   first failed write to stdout stops all further stdout output, and the run carries on
-//!   (it still writes its `--out` files) and exits 0. A broken pipe is silent, the way
-//!   `head` expects; any other write error is reported once on stderr.
+//!   (it still writes its `--out` files). A broken pipe is silent and the exit status 0, the
+//!   way `head` expects; any other write error (a full disk) is reported once on stderr and
+//!   the exit status is 1 ([`stdout_failed`]).
 //! - **Errors.** `anyhow` prints an error and then every cause, and most of our errors
 //!   already include their cause in their message ("cannot read scenario X: No such
 //!   file"), so each cause appeared twice. [`error_report`] prints a cause only when its
@@ -20,6 +21,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Set once a write to stdout has failed; nothing more is written to it.
 static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+/// Set when that failure was not a broken pipe.
+static STDOUT_FAILED: AtomicBool = AtomicBool::new(false);
+
+/// True if a write to stdout failed for another reason than a closed pipe (module doc).
+pub fn stdout_failed() -> bool {
+    STDOUT_FAILED.load(Ordering::Relaxed)
+}
 
 /// Writes one line to stdout, or nothing once stdout is closed (module doc, "Closed stdout").
 pub fn print_line(args: fmt::Arguments<'_>) {
@@ -30,6 +38,7 @@ pub fn print_line(args: fmt::Arguments<'_>) {
     if let Err(e) = writeln!(out, "{args}").and_then(|()| out.flush()) {
         STDOUT_CLOSED.store(true, Ordering::Relaxed);
         if e.kind() != ErrorKind::BrokenPipe {
+            STDOUT_FAILED.store(true, Ordering::Relaxed);
             eprintln!("host-sim: stdout: {e}; no further output there");
         }
     }

@@ -109,6 +109,7 @@ enum Cmd {
 
 fn main() -> ExitCode {
     match run_cli() {
+        Ok(()) if cli::stdout_failed() => ExitCode::FAILURE,
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{}", cli::error_report(&e));

@@ -61,12 +61,44 @@ fn a_closed_stdout_ends_printing_quietly_and_the_run_still_writes_its_report() {
 }
 
 #[test]
+fn a_failing_stdout_other_than_a_closed_pipe_is_reported_once_and_exits_1() {
+    let dir = scratch("full");
+    let o = Command::new(BIN)
+        .args(["run", "--out", "out"])
+        .current_dir(&dir)
+        .stdout(std::fs::File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "stderr: {}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        "host-sim: stdout: No space left on device (os error 28); no further output there\n"
+    );
+    assert!(
+        dir.join("out/summary.json").is_file(),
+        "the report is still written"
+    );
+}
+
+#[test]
 fn an_error_prints_each_cause_once_and_no_backtrace() {
     let dir = scratch("cause");
     let o = host_sim(&dir, &["run", "missing.toml"]);
     assert_error(
         &o,
         "error: cannot read scenario missing.toml: No such file or directory (os error 2)\n",
+    );
+    // A context over an error that already quotes its own cause: two lines, not three.
+    let scenario = host_sim::scenario::CASE_STUDY_TOML.replace(
+        "vehicle = \"../vehicles/hugin-1000.toml\"",
+        "vehicle = \"nope.toml\"",
+    );
+    std::fs::write(dir.join("s.toml"), scenario).unwrap();
+    let o = host_sim(&dir, &["run", "s.toml"]);
+    assert_error(
+        &o,
+        "error: vehicle of scenario hugin-case-study\n  caused by: cannot read vehicle file \
+         nope.toml: No such file or directory (os error 2)\n",
     );
 }
 
