@@ -1,6 +1,6 @@
 //! The lock-step runner: the simulator owns time; it sends sensor frame k, waits for the
 //! command answering frame k (matched by sequence number), then integrates one control
-//! period (DESIGN.md 2, as PX4's lock-step does).
+//! period (docs/design.md, Lock-step, as PX4's lock-step does).
 
 use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::{InProcessLink, Link};
@@ -10,7 +10,6 @@ use crate::report::{mode_code, summarize, Sample, Summary};
 use crate::scenario::Scenario;
 use crate::sensors::{time_ms, SensorModel};
 use crate::session::{Capture, Session, SessionError};
-use crate::vehicle::load_vehicle;
 use anyhow::{bail, Context, Result};
 use firmware::guidance::LegFrame;
 use firmware::link::FirmwareLink;
@@ -67,7 +66,9 @@ impl Default for RunOptions {
 /// The nominal (firmware) and truth (plant) vehicles of a scenario.
 pub fn vehicles(s: &Scenario) -> Result<(VehicleParams, VehicleParams)> {
     let path = s.vehicle_path();
-    let nominal = load_vehicle(&path).with_context(|| format!("vehicle of scenario {}", s.name))?;
+    let nominal = s
+        .nominal_vehicle()
+        .with_context(|| format!("vehicle of scenario {}", s.name))?;
     let truth = s.mismatch.apply(&nominal, &path)?;
     Ok((nominal, truth))
 }
