@@ -55,6 +55,10 @@ fn main() -> anyhow::Result<()> {
             match run(&s, link, &RunOptions::default(), &mut |_| {}) {
                 Ok(out) => {
                     let m = &out.summary;
+                    let (Some(y), Some(z)) = (m.cross_track, m.vertical_track) else {
+                        println!("{form:?} {name:34} switched legs: no whole-run figures");
+                        continue;
+                    };
                     let min_rpm = out
                         .samples
                         .iter()
@@ -62,9 +66,9 @@ fn main() -> anyhow::Result<()> {
                         .fold(f64::INFINITY, f64::min);
                     println!(
                         "{form:?} {name:34} y<0.5 {:>7.1?} z<0.5 {:>7.1?} os {:.2}/{:.2} fin {:.3}/{:.3} min_u {:.2} min_rpm {:.0} dd_sat {:.2}",
-                        m.cross_track.time_below_0_5m_s, m.vertical_track.time_below_0_5m_s,
-                        m.cross_track.overshoot_m, m.vertical_track.overshoot_m,
-                        m.cross_track.final_abs_m, m.vertical_track.final_abs_m, m.min_u_mps, min_rpm,
+                        y.time_below_0_5m_s, z.time_below_0_5m_s,
+                        y.overshoot_m, z.overshoot_m,
+                        y.final_abs_m, z.final_abs_m, m.min_u_mps, min_rpm,
                         m.status_fractions.dive_rudder_saturated
                     );
                 }

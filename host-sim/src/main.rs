@@ -195,7 +195,7 @@ fn main() -> Result<()> {
                 sim / wall.max(1e-9)
             );
             std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-            let files = write_all(&out, &outp.samples, &outp.summary, &outp.waypoints_ned_m)?;
+            let files = write_all(&out, &outp.samples, &outp.summary, &outp.context.path)?;
             if let Some(c) = outp.capture {
                 std::fs::write(out.join("link-up.bin"), &c.up)?;
                 std::fs::write(out.join("link-down.bin"), &c.down)?;

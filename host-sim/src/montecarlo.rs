@@ -163,10 +163,17 @@ pub fn run_one(
 ) -> RunResult {
     let start = Start::draw(seed, index);
     let s = start.scenario(base, duration_s, leg_speed_mps);
-    match run_in_process(&s, &RunOptions::default(), &mut |_| {}) {
-        Ok(out) => {
-            let y = &out.summary.cross_track;
-            let z = &out.summary.vertical_track;
+    // The leg is not completed within the run: a run always has the whole-run figures.
+    let flown = run_in_process(&s, &RunOptions::default(), &mut |_| {}).and_then(|out| {
+        match (out.summary.cross_track, out.summary.vertical_track) {
+            (Some(y), Some(z)) => Ok((out, y, z)),
+            _ => Err(anyhow::anyhow!(
+                "the run switched legs: no whole-run figures"
+            )),
+        }
+    });
+    match flown {
+        Ok((out, y, z)) => {
             let converged_at_s = match (y.time_below_0_5m_s, z.time_below_0_5m_s) {
                 (Some(a), Some(b)) => Some(a.max(b)),
                 _ => None,

@@ -5,7 +5,9 @@
 use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::{InProcessLink, Link};
 use crate::plant::{kinematics::wrap_angle, Plant, State};
-use crate::report::{mode_code, summarize, Sample, Summary};
+use crate::report::{
+    mode_code, summarize, ActuatorLimits, PlannedPath, RunContext, Sample, Summary,
+};
 use crate::scenario::Scenario;
 use crate::sensors::{time_ms, SensorModel};
 use crate::session::{Capture, Session, SessionError};
@@ -25,8 +27,9 @@ pub struct RunOutput {
     pub samples: Vec<Sample>,
     /// Metrics.
     pub summary: Summary,
-    /// Way-points (NED, m) for plots.
-    pub waypoints_ned_m: Vec<[f64; 3]>,
+    /// What the summary was computed against (scenario, speed profile, planned path,
+    /// actuator limits); its path is what the plots draw.
+    pub context: RunContext,
     /// Raw link bytes, if captured.
     pub capture: Option<Capture>,
     /// Host receiver counters.
@@ -234,7 +237,17 @@ pub fn run<L: Link>(
         r => r?.map_err(|r| anyhow::anyhow!("shutdown refused: {r:?}"))?,
     }
     progress(1.0);
-    let summary = summarize(&samples, &s.speed_steps());
+    let context = RunContext {
+        scenario_name: s.name.clone(),
+        scenario_path: s.source_path.as_ref().map(|p| p.display().to_string()),
+        speed_steps: s.speed_steps(),
+        path: PlannedPath::straight(waypoints),
+        actuator_limits: ActuatorLimits {
+            rpm_max: f64::from(truth.actuation.rpm_max),
+            rudder_max_rad: f64::from(truth.actuation.rudder_max_rad),
+        },
+    };
+    let summary = summarize(&samples, &context);
     let (up, down) = session.link_mut().stats();
     let fault_stats = FaultStats {
         up,
@@ -246,7 +259,7 @@ pub fn run<L: Link>(
         held_command_times_s: held,
         samples,
         summary,
-        waypoints_ned_m: waypoints,
+        context,
         host_counters: session.counters(),
         bytes_up_down: session.byte_counts(),
         capture: session.take_capture(),

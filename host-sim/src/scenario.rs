@@ -104,6 +104,10 @@ pub struct Scenario {
     /// Directory the relative paths are resolved against (set by the loader).
     #[serde(skip)]
     pub base_dir: PathBuf,
+    /// The file the scenario was loaded from, as given to [`Scenario::load`]; `None` for a
+    /// scenario parsed from text (the compiled-in case study).
+    #[serde(skip)]
+    pub source_path: Option<PathBuf>,
 }
 
 fn default_rate() -> f64 {
@@ -160,7 +164,9 @@ impl Scenario {
             source,
         })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Self::parse(&text, path, base)
+        let mut s = Self::parse(&text, path, base)?;
+        s.source_path = Some(path.to_path_buf());
+        Ok(s)
     }
 
     /// The shipped case study.

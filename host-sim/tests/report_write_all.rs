@@ -9,7 +9,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use anyhow::{ensure, Context, Result};
-use host_sim::report::{self, plots, Sample};
+use host_sim::report::{self, plots, ActuatorLimits, PlannedPath, RunContext, Sample};
 use protocol::messages::{status, Mode};
 
 const DT_S: f64 = 0.1;
@@ -108,6 +108,20 @@ fn synthetic_run() -> Vec<Sample> {
         .collect()
 }
 
+/// The context of the synthetic run: its speed steps, way-points and HUGIN's limits.
+fn context() -> RunContext {
+    RunContext {
+        scenario_name: "synthetic".to_string(),
+        scenario_path: Some("scenarios/synthetic.toml".to_string()),
+        speed_steps: SPEED_STEPS.to_vec(),
+        path: PlannedPath::straight(WAYPOINTS.to_vec()),
+        actuator_limits: ActuatorLimits {
+            rpm_max: 230.0,
+            rudder_max_rad: 20.0_f64.to_radians(),
+        },
+    }
+}
+
 /// Width and height from a PNG's IHDR chunk.
 fn png_size(path: &Path) -> Result<(u32, u32)> {
     let bytes = fs::read(path)?;
@@ -130,9 +144,10 @@ fn png_size(path: &Path) -> Result<(u32, u32)> {
 fn write_all_writes_readable_csv_json_and_pngs() -> Result<()> {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report_write_all");
     let samples = synthetic_run();
-    let summary = report::summarize(&samples, &SPEED_STEPS);
+    let ctx = context();
+    let summary = report::summarize(&samples, &ctx);
     println!("{}", report::print_table(&summary));
-    let written = report::write_all(&dir, &samples, &summary, &WAYPOINTS)?;
+    let written = report::write_all(&dir, &samples, &summary, &ctx.path)?;
 
     let names: Vec<&str> = written
         .iter()
@@ -193,13 +208,17 @@ fn write_all_writes_readable_csv_json_and_pngs() -> Result<()> {
     let json: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(dir.join(report::SUMMARY_JSON))?)?;
     assert_eq!(json["samples"], samples.len());
+    let (y, z) = (
+        summary.cross_track.context("one leg: whole-run y")?,
+        summary.vertical_track.context("one leg: whole-run z")?,
+    );
     assert_eq!(
         json["cross_track"]["time_below_0_5m_s"].as_f64(),
-        summary.cross_track.time_below_0_5m_s
+        y.time_below_0_5m_s
     );
     assert_eq!(
         json["vertical_track"]["overshoot_m"].as_f64(),
-        Some(summary.vertical_track.overshoot_m)
+        Some(z.overshoot_m)
     );
     assert_eq!(
         json["speed_settling"].as_array().map(Vec::len),
@@ -209,18 +228,29 @@ fn write_all_writes_readable_csv_json_and_pngs() -> Result<()> {
         json["status_fractions"]["low_authority"].as_f64(),
         Some(summary.status_fractions.low_authority)
     );
+    assert_eq!(json["scenario_name"], "synthetic");
+    assert_eq!(json["scenario_path"], "scenarios/synthetic.toml");
+    assert_eq!(json["host_sim_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(json["legs"].as_array().map(Vec::len), Some(1));
+    assert_eq!(
+        json["legs"][0]["cross_track"]["time_below_0_5m_s"].as_f64(),
+        summary.legs[0].cross_track.time_below_0_5m_s
+    );
+    assert_eq!(
+        json["actuators"]["dive_rudder_deg"]["reversals"].as_u64(),
+        Some(summary.actuators.dive_rudder_deg.reversals as u64)
+    );
 
     // The stand-in converges: the summary must say so (a sanity check of the pipeline, the
     // metric values themselves are tested by hand-made signals in `report::summary`).
-    assert!(summary
-        .cross_track
-        .time_below_0_5m_s
-        .is_some_and(|t| t < 100.0));
-    assert!(summary
-        .vertical_track
-        .time_below_0_5m_s
-        .is_some_and(|t| t < 100.0));
+    assert!(y.time_below_0_5m_s.is_some_and(|t| t < 100.0));
+    assert!(z.time_below_0_5m_s.is_some_and(|t| t < 100.0));
     assert!(summary.status_fractions.low_authority > 0.0);
+    // The one leg starts with the run: its convergence time is the whole run's.
+    assert_eq!(
+        summary.legs[0].cross_track.time_below_0_5m_s,
+        y.time_below_0_5m_s
+    );
 
     for png in &written[2..] {
         assert_eq!(
@@ -243,10 +273,50 @@ fn write_all_writes_readable_csv_json_and_pngs() -> Result<()> {
 #[test]
 fn write_all_handles_an_empty_run() -> Result<()> {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report_write_all_empty");
-    let summary = report::summarize(&[], &SPEED_STEPS);
-    let written = report::write_all(&dir, &[], &summary, &[])?;
+    let summary = report::summarize(&[], &context());
+    let written = report::write_all(&dir, &[], &summary, &PlannedPath::default())?;
     assert_eq!(written.len(), 7);
     let csv = fs::read_to_string(&written[0])?;
     assert_eq!(csv.lines().count(), 1, "header only");
+    Ok(())
+}
+
+#[test]
+fn write_all_reports_a_multi_leg_run_per_leg() -> Result<()> {
+    // The synthetic run with a switch onto a second leg at 100 s (the errors stay those of
+    // the first line: this checks the pipeline, not the metrics).
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report_write_all_legs");
+    let mut samples = synthetic_run();
+    for s in samples.iter_mut().filter(|s| s.t_s >= 100.0 - 1e-9) {
+        s.active_leg = 1;
+    }
+    let mut ctx = context();
+    ctx.path = PlannedPath::straight(vec![
+        [0.0, 0.0, 10.0],
+        [200.0, 0.0, 10.0],
+        [200.0, 200.0, 10.0],
+    ]);
+    let summary = report::summarize(&samples, &ctx);
+    let table = report::print_table(&summary);
+    println!("{table}");
+    let written = report::write_all(&dir, &samples, &summary, &ctx.path)?;
+    let json: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join(report::SUMMARY_JSON))?)?;
+    // No whole-run figures on a run that switched legs: the keys are absent.
+    for key in ["cross_track", "vertical_track", "speed_settling"] {
+        assert!(json.get(key).is_none(), "{key} in {json}");
+    }
+    let legs = json["legs"].as_array().context("legs")?;
+    assert_eq!(legs.len(), 2);
+    assert_eq!(legs[0]["switch_s"].as_f64(), Some(100.0));
+    assert_eq!(legs[1]["start_s"].as_f64(), Some(100.0));
+    assert_eq!(legs[1]["switch_s"], serde_json::Value::Null);
+    assert!(legs[1]["course_change_deg"]
+        .as_f64()
+        .is_some_and(|d| (d - 90.0).abs() < 1e-9));
+    assert!(table.contains("y<0.5 after [s]") && !table.contains("path error"));
+    for png in &written[2..] {
+        assert_eq!(png_size(png)?, (plots::WIDTH_PX, plots::HEIGHT_PX));
+    }
     Ok(())
 }

@@ -25,8 +25,14 @@ fn t(x: Option<f64>) -> f64 {
 #[test]
 fn case_study_converges_on_the_realistic_plant() {
     let (s, out) = case_study();
-    let y = &s.cross_track;
-    let z = &s.vertical_track;
+    let y = s
+        .cross_track
+        .as_ref()
+        .expect("one-leg run: whole-run figures");
+    let z = s
+        .vertical_track
+        .as_ref()
+        .expect("one-leg run: whole-run figures");
     assert!(s.duration_s > 149.0, "ran {} s", s.duration_s);
     // Horizontal: the issue's figures.
     assert!(
@@ -55,11 +61,12 @@ fn case_study_converges_on_the_realistic_plant() {
     );
     assert!(s.max_abs_pitch_deg < 45.0 && s.max_abs_roll_deg < 10.0);
     // Each speed step settles.
-    assert_eq!(s.speed_settling.len(), 3);
-    assert!(s
+    let settling = s
         .speed_settling
-        .iter()
-        .all(|st| st.settling_time_s.is_some()));
+        .as_ref()
+        .expect("one-leg run: whole-run figures");
+    assert_eq!(settling.len(), 3);
+    assert!(settling.iter().all(|st| st.settling_time_s.is_some()));
 }
 
 #[test]
@@ -68,7 +75,10 @@ fn case_study_converges_on_the_realistic_plant() {
 fn case_study_meets_the_issue_vertical_figure() {
     let (s, _) = case_study();
     assert!(
-        t(s.vertical_track.time_below_0_5m_s) <= 60.0,
+        t(s.vertical_track
+            .expect("one-leg run: whole-run figures")
+            .time_below_0_5m_s)
+            <= 60.0,
         "{:?}",
         s.vertical_track
     );

@@ -111,7 +111,11 @@ fn integral_los_removes_the_cross_current_offset_with_bounded_overshoot() {
     let worst = window(&out, 300.0)
         .map(|x| x.cross_track_m.abs())
         .fold(0.0, f64::max);
-    let s = &out.summary.cross_track;
+    let s = out
+        .summary
+        .cross_track
+        .as_ref()
+        .expect("one-leg run: whole-run figures");
     println!("integral LOS: mean y {y_ss:.4} m, max |y| after 300 s {worst:.4} m, {s:?}");
     // Measured: max |y| 0.0015 m after 300 s, overshoot 0.017 m (start 10 m off the track).
     assert!(worst < 0.05, "max |y| after 300 s {worst} m");
@@ -125,8 +129,16 @@ fn case_study_converges_with_damping_and_fins_30_percent_off() {
             let mut s = Scenario::case_study().unwrap();
             s.mismatch = Mismatch { damping, fin };
             let out = run_captured(&s).expect("runs");
-            let y = &out.summary.cross_track;
-            let z = &out.summary.vertical_track;
+            let y = out
+                .summary
+                .cross_track
+                .as_ref()
+                .expect("one-leg run: whole-run figures");
+            let z = out
+                .summary
+                .vertical_track
+                .as_ref()
+                .expect("one-leg run: whole-run figures");
             let case = format!("damping x{damping}, fin x{fin}: {y:?} {z:?}");
             println!("{case}");
             // Nominal: y 78.4 s, z 101.4 s. Measured worst: y 93.9 s (damping x1.3),

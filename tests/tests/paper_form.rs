@@ -13,10 +13,20 @@ fn paper_form_plant_converges_and_is_easier_vertically() {
     let real = run_captured(&Scenario::case_study().unwrap())
         .unwrap()
         .summary;
-    let tz =
-        |x: &host_sim::report::Summary| x.vertical_track.time_below_0_5m_s.unwrap_or(f64::INFINITY);
-    assert!(paper.cross_track.final_abs_m < 0.05 && paper.vertical_track.final_abs_m < 0.05);
-    assert!(paper.cross_track.overshoot_m <= 1.0 && paper.vertical_track.overshoot_m <= 1.0);
+    let tz = |x: &host_sim::report::Summary| {
+        x.vertical_track
+            .expect("one-leg run: whole-run figures")
+            .time_below_0_5m_s
+            .unwrap_or(f64::INFINITY)
+    };
+    let (y, z) = (
+        paper.cross_track.expect("one-leg run: whole-run figures"),
+        paper
+            .vertical_track
+            .expect("one-leg run: whole-run figures"),
+    );
+    assert!(y.final_abs_m < 0.05 && z.final_abs_m < 0.05);
+    assert!(y.overshoot_m <= 1.0 && z.overshoot_m <= 1.0);
     // At 1.25 m/s the frozen fins have 2.7x the realistic force: the climb is faster.
     assert!(
         tz(&paper) < tz(&real),

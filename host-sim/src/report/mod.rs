@@ -2,9 +2,12 @@
 //! ([`Summary`]), `trajectory.csv`, `summary.json` and PNG plots in the spirit of the paper's
 //! Fig. 2.
 //!
-//! This module knows only [`Sample`]s, the desired-speed profile and the way-points; it never
-//! sees the plant or the runner, so it can report on any source of samples.
+//! This module knows only [`Sample`]s and a [`RunContext`] (scenario name, desired-speed
+//! profile, way-points and planned path, actuator limits); it never sees the plant or the
+//! runner, so it can report on any source of samples.
 
+pub mod angles;
+pub mod context;
 pub mod csv;
 pub mod plots;
 pub mod sample;
@@ -16,6 +19,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
+pub use context::{ActuatorLimits, PlannedPath, RunContext};
 pub use sample::{mode_code, mode_name, Sample};
 pub use summary::{print_table, summarize, Summary};
 
@@ -27,13 +31,12 @@ pub const SUMMARY_JSON: &str = "summary.json";
 /// Writes `trajectory.csv`, `summary.json` and the plots (see [`plots::write_plots`]) into
 /// `dir`, creating it if needed, and returns the paths written in that order.
 ///
-/// `waypoints_ned_m` are the mission's way-points (north, east, down) in metres, drawn in the
-/// path views.
+/// `path` holds the way-points (markers) and the planned path drawn in the path views.
 pub fn write_all(
     dir: &Path,
     samples: &[Sample],
     summary: &Summary,
-    waypoints_ned_m: &[[f64; 3]],
+    path: &PlannedPath,
 ) -> Result<Vec<PathBuf>> {
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
 
@@ -51,6 +54,6 @@ pub fn write_all(
         .with_context(|| format!("writing {}", json_path.display()))?;
 
     let mut written = vec![csv_path, json_path];
-    written.extend(plots::write_plots(dir, samples, waypoints_ned_m)?);
+    written.extend(plots::write_plots(dir, samples, path)?);
     Ok(written)
 }
