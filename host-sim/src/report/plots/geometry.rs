@@ -9,6 +9,21 @@ pub(super) fn series(samples: &[Sample], value: impl Fn(&Sample) -> f64) -> Vec<
     series2(samples, |s| s.t_s, value)
 }
 
+/// `(t_s, value)` points of a field measured against the active leg, with a NaN point at
+/// each leg switch: the lines break there instead of drawing the jump onto the new leg's line.
+pub(super) fn series_by_leg(samples: &[Sample], value: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(samples.len() + 8);
+    let mut previous_leg = None;
+    for s in samples {
+        if previous_leg.is_some_and(|leg| leg != s.active_leg) {
+            out.push((s.t_s, f64::NAN));
+        }
+        previous_leg = Some(s.active_leg);
+        out.push((s.t_s, value(s)));
+    }
+    out
+}
+
 /// `(x, y)` points of two sample fields.
 pub(super) fn series2(
     samples: &[Sample],
@@ -152,6 +167,34 @@ pub(super) fn tick(v: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn per_leg_series_break_at_the_switches() {
+        let samples: Vec<Sample> = [0_u8, 0, 1, 1, 2]
+            .iter()
+            .enumerate()
+            .map(|(i, &leg)| Sample {
+                t_s: i as f64,
+                active_leg: leg,
+                cross_track_m: 10.0 * f64::from(leg) + i as f64,
+                ..Sample::default()
+            })
+            .collect();
+        let points = series_by_leg(&samples, |s| s.cross_track_m);
+        let ys: Vec<f64> = points.iter().map(|p| p.1).collect();
+        assert_eq!(points.len(), 7);
+        assert!(ys[2].is_nan() && ys[5].is_nan());
+        assert_eq!(
+            [ys[0], ys[1], ys[3], ys[4], ys[6]],
+            [0.0, 1.0, 12.0, 13.0, 24.0]
+        );
+        // Clipped to any box, the line falls apart into the legs (the last a single point).
+        let pieces = clip(&points, &(-1.0..10.0), &(-100.0..100.0));
+        assert_eq!(
+            pieces,
+            vec![vec![(0.0, 0.0), (1.0, 1.0)], vec![(2.0, 12.0), (3.0, 13.0)]]
+        );
+    }
 
     #[test]
     fn clipping_cuts_at_the_box_edges() {

@@ -26,7 +26,7 @@ use super::angles::{unwrap, wrap};
 use super::context::PlannedPath;
 use super::sample::Sample;
 use super::summary::leg_switch_times_s;
-use geometry::{equal_aspect, plot_area_px, series, series2};
+use geometry::{equal_aspect, plot_area_px, series, series2, series_by_leg};
 use panel::{figure, Line, Panel};
 
 /// Width of every figure, pixels.
@@ -99,12 +99,12 @@ pub fn plot_tracking_errors(path: &Path, samples: &[Sample]) -> Result<()> {
             Line::solid(
                 "cross-track y",
                 C_BLUE,
-                series(samples, |s| s.cross_track_m),
+                series_by_leg(samples, |s| s.cross_track_m),
             ),
             Line::solid(
                 "vertical-track z",
                 C_ORANGE,
-                series(samples, |s| s.vertical_track_m),
+                series_by_leg(samples, |s| s.vertical_track_m),
             ),
         ]
     };
