@@ -44,6 +44,8 @@ pub struct ActuatorQuality {
     pub at_limit_fraction: f64,
     /// The vehicle's limit used (degrees or RPM).
     pub limit: f64,
+    /// Tolerance of the share at the limit (degrees or RPM).
+    pub limit_tolerance: f64,
     /// Step threshold of a reversal (degrees or RPM).
     pub step_threshold: f64,
 }
@@ -119,6 +121,7 @@ fn quality(
             at_limit as f64 / x.len() as f64
         },
         limit,
+        limit_tolerance,
         step_threshold,
     }
 }
@@ -161,18 +164,18 @@ mod tests {
     #[test]
     fn sinusoid_reverses_twice_per_period() {
         // 5 deg amplitude, period 2 s (20 samples), 30 s: a reversal at every crest and
-        // trough. Sampled at phase offset 0.25 rad, no sample sits exactly on a crest, so
-        // each extremum is one sign change of d. 15 periods give 30 extrema; the first
-        // sample is not one (no d before it) and neither is the last. Per step the change
-        // near a crest is 5 (cos) differences of about 0.3 to 0.8 deg, above 0.1.
+        // trough. With the phase offset of 0.25 rad no two neighbouring samples are equal, so
+        // each extremum is one sign change of d; the extrema are at k = 4.2 + 10 n, 30 of
+        // them in 0 < k < 300. The smallest step next to an extremum is 0.145 deg, above the
+        // 0.1 deg threshold.
         let x = |k: usize| 5.0 * (std::f64::consts::PI * k as f64 / 10.0 + 0.25).sin();
         let samples = dive(301, x);
         let q = actuator_summary(&samples, &limits()).dive_rudder_deg;
         assert_eq!(q.reversals, 30);
         // 10 s hold exactly 10 extrema (one every 1 s, window half-open).
         assert_eq!(q.max_reversals_in_window, 10);
-        // Total variation: 4 amplitudes per period over 15 periods = 300 deg, less the
-        // partial start and end: exactly sum |x_k - x_(k-1)|.
+        // Total variation: exactly sum |x_k - x_(k-1)|, and close to the continuous
+        // signal's 4 amplitudes per period times 15 periods = 300 deg.
         let tv: f64 = (1..301).map(|k| (x(k) - x(k - 1)).abs()).sum();
         assert!((q.total_variation - tv).abs() < 1e-9);
         assert!((tv - 300.0).abs() < 3.0, "{tv}");
@@ -185,8 +188,9 @@ mod tests {
 
     #[test]
     fn small_steps_and_a_pause_are_not_reversals() {
-        // Up by 0.05 deg and back (below threshold), then up 1 and back 1 (a reversal at
-        // k = 4), then up 1, hold, down 1 (the hold breaks the pair: no reversal).
+        // Up by 0.05 deg and back (below the threshold: no reversal), hold, up 1 to k = 4,
+        // down 1 (a reversal at k = 4), up 1 (a reversal at k = 5), hold, down 1 (the hold
+        // breaks the pair: no reversal at k = 6 or 7).
         let xs = [0.0, 0.05, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0];
         let q = actuator_summary(&dive(xs.len(), |k| xs[k]), &limits()).dive_rudder_deg;
         assert_eq!(q.reversals, 2, "k = 4 (up, down) and k = 5 (down, up)");
@@ -195,9 +199,9 @@ mod tests {
 
     #[test]
     fn chatter_burst_is_counted_in_its_window() {
-        // Quiet at -20 deg, then alternating -20 / -11 for 42 steps from t = 8.6 s, quiet
-        // again: 41 interior extrema of the burst plus the turn back into the quiet part
-        // (k = 128 down after the up step from k = 127), all inside 10 s.
+        // At -20 deg, with every odd sample from k = 87 to 127 (21 samples) at -11 deg: 42
+        // moves of 9 deg from (86, 87) to (127, 128), alternating, so 41 reversals at
+        // t = 8.7 ... 12.7 s, all inside one 10 s window.
         let xs = |k: usize| {
             if (86..=128).contains(&k) && k % 2 == 1 {
                 -11.0
@@ -206,8 +210,6 @@ mod tests {
             }
         };
         let q = actuator_summary(&dive(300, xs), &limits()).dive_rudder_deg;
-        // Steps: 86 -> 87 up, ..., 127 -> 128 down: moves at pairs (86,87)..(127,128), 42
-        // moves, alternating; reversals between consecutive moves: 41.
         assert_eq!(q.reversals, 41);
         assert_eq!(q.max_reversals_in_window, 41);
         assert!((q.total_variation - 42.0 * 9.0).abs() < 1e-9);
@@ -217,9 +219,9 @@ mod tests {
 
     #[test]
     fn saturated_stretch_share_uses_the_actual_deflection() {
-        // 100 samples; steering rudder at +20 deg for 25 of them, at 19.95 (inside the
-        // 0.1 deg tolerance) for 5, at 19.8 (outside) for 10, and the saturation flag set on
-        // every sample (the flag is not used).
+        // 100 samples; steering rudder at +20 deg for 25 of them, at -19.95 (inside the
+        // 0.1 deg tolerance) for 5, at 19.8 (outside) for 10, and the saturation flags set on
+        // every sample (the flags are not used): 30 % at the limit.
         let samples: Vec<Sample> = (0..100)
             .map(|k| Sample {
                 t_s: f64::from(k) * 0.1,
@@ -241,6 +243,11 @@ mod tests {
         // RPM: 230 for 40 samples and 189.5 at k = 40 (outside 1 RPM), going down from there.
         assert!((s.propeller_rpm.at_limit_fraction - 0.40).abs() < 1e-12);
         assert_eq!(s.propeller_rpm.limit, 230.0);
+        assert_eq!(s.propeller_rpm.limit_tolerance, RPM_LIMIT_TOLERANCE);
+        assert_eq!(
+            s.steering_rudder_deg.limit_tolerance,
+            RUDDER_LIMIT_TOLERANCE_DEG
+        );
     }
 
     #[test]
