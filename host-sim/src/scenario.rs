@@ -109,6 +109,10 @@ pub struct Scenario {
     /// ([`Scenario::nominal_vehicle`]), not on disk.
     #[serde(skip)]
     pub embedded: bool,
+    /// The file the scenario was loaded from, as given to [`Scenario::load`]; `None` for a
+    /// scenario parsed from text (the compiled-in case study).
+    #[serde(skip)]
+    pub source_path: Option<PathBuf>,
 }
 
 fn default_rate() -> f64 {
@@ -174,7 +178,9 @@ impl Scenario {
             source,
         })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Self::parse(&text, path, base)
+        let mut s = Self::parse(&text, path, base)?;
+        s.source_path = Some(path.to_path_buf());
+        Ok(s)
     }
 
     /// The shipped case study, embedded with its vehicle file: it loads and runs without the
