@@ -20,7 +20,9 @@ use crate::control::{
     SurgePitchInput, SurgePitchState, YawInput,
 };
 use crate::gains::{GainSchedule, SynthesisError, SynthesisTuning};
-use crate::guidance::{los_angles, los_rates, IntegralLos, LegSwitch, Mission};
+use crate::guidance::{
+    los_angles, los_rates, IntegralLos3d, Mission, Route, RouteEvent, TurnLimits,
+};
 use crate::math::{asin, clamp, sin_cos, wrap_pi};
 use crate::model::{ControlModel, ParamError, Vec5, VehicleParams};
 pub use crate::navigation::body_to_ned;
@@ -118,7 +120,7 @@ struct LoopState {
     pitch_ref: AngleReference,
     yaw_ref: AngleReference,
     speed_ref: SpeedReference,
-    ilos: IntegralLos,
+    ilos: IntegralLos3d,
     current: CurrentEstimate,
     last_alloc: Allocation,
     engaged: bool,
@@ -144,7 +146,7 @@ pub struct Autopilot {
     limits: ActuatorLimits,
     tuning: ControllerTuning,
     schedule: GainSchedule,
-    mission: Option<Mission>,
+    route: Option<Route>,
     mode: Mode,
     reason: FailsafeReason,
     state: LoopState,
@@ -211,7 +213,7 @@ impl Autopilot {
             limits,
             tuning,
             schedule,
-            mission: None,
+            route: None,
             mode: Mode::Idle,
             reason: FailsafeReason::None,
             state: LoopState::default(),
@@ -353,7 +355,11 @@ impl Autopilot {
             return Err(NackReason::WrongMode);
         }
         let mission = Mission::from_upload(m, self.cfg.max_speed_mps)?;
-        self.mission = Some(mission);
+        let limits = TurnLimits {
+            yaw_rate_max_radps: self.cfg.yaw_rate_max_radps,
+            reference_speed_mps: self.cfg.pole_reference_speed_mps,
+        };
+        self.route = Some(Route::new(mission, limits));
         // A new mission always needs a new Arm: it disarms, and it ends a (recoverable)
         // failsafe so that recovery cannot start tracking a mission nobody armed.
         if matches!(self.mode, Mode::Armed | Mode::Failsafe | Mode::Complete) {
@@ -385,7 +391,7 @@ impl Autopilot {
                 if !self.schema_ok {
                     return Err(NackReason::SchemaMismatch);
                 }
-                let Some(m) = self.mission.as_mut() else {
+                let Some(m) = self.route.as_mut() else {
                     return Err(NackReason::NoMission);
                 };
                 m.restart();
@@ -555,19 +561,24 @@ impl Autopilot {
     }
 
     fn update_path_telemetry(&mut self, f: &SensorFrame) {
-        if let Some(m) = self.mission.as_ref() {
-            let e = m.frame().errors(&f.position_ned_m, &[0.0; 3]);
+        if let Some(m) = self.route.as_ref() {
+            let e = m.reference(&f.position_ned_m, &[0.0; 3], 0.0).errors;
             self.telemetry.path_error_m = [e.along_m, e.cross_m, e.vertical_m];
-            self.telemetry.active_leg = u8::try_from(m.active_leg()).unwrap_or(u8::MAX);
+            let leg = m.mission().active_leg();
+            self.telemetry.active_leg = u8::try_from(leg).unwrap_or(u8::MAX);
         }
     }
 
     fn track(&mut self, f: &SensorFrame, dt: f32, slew_dt: f32) -> ActuatorCommand {
-        let Some(mission) = self.mission.as_mut() else {
+        let Some(route) = self.route.as_mut() else {
             self.enter_failsafe(FailsafeReason::InvalidSensor);
             return neutral(f.seq, self.mode, 0);
         };
-        if mission.update(&f.position_ned_m) == LegSwitch::Complete {
+        // Ramp lag of the yaw loop (two real poles), scaled: the fillets' course lead.
+        let [p1, p2] = self.tuning.yaw_poles;
+        let yaw_lag_s = self.cfg.turn_lead_factor * (-1.0 / p1 - 1.0 / p2);
+        let event = route.update(&f.position_ned_m, yaw_lag_s);
+        if event == RouteEvent::Complete {
             self.mode = Mode::Complete;
             return neutral(f.seq, self.mode, 0);
         }
@@ -583,34 +594,30 @@ impl Autopilot {
             .state
             .current
             .update(&rotation, &f.velocity_body_mps, water, dt);
-        let leg = *mission.frame();
+        let path = route.reference(&f.position_ned_m, &vel_ned, yaw_lag_s);
+        let mission = route.mission();
         let geo = mission.geometry;
         let leg_speed = mission.leg_speed_mps();
         let leg_index = mission.active_leg();
-        let e = leg.errors(&f.position_ned_m, &vel_ned);
+        let e = path.errors;
 
-        // Guidance, eqs. (8)-(13), with integral LOS on y and the pitch-reference limit.
+        // Guidance, eqs. (8)-(13), on the path piece being followed (a leg, or a fillet with
+        // its course-rate feed-forward), with integral LOS on y and z and the pitch limit.
         let t = self.tuning;
         let st = &mut self.state;
-        let y_eff = st.ilos.update(
-            e.cross_m,
-            geo.lookahead_horizontal_m,
-            t.integral_los_gain,
-            dt,
-        );
-        let los = los_angles(
-            y_eff,
-            e.vertical_m,
-            geo.lookahead_horizontal_m,
-            geo.lookahead_vertical_m,
-        );
+        st.ilos.on_route_event(event);
+        let lookahead = [geo.lookahead_horizontal_m, geo.lookahead_vertical_m];
+        let (y_eff, z_eff) =
+            st.ilos
+                .update(e.cross_m, e.vertical_m, lookahead, t.integral_los_gain, dt);
+        let los = los_angles(y_eff, z_eff, lookahead[0], lookahead[1]);
         let (mut theta_los_dot, psi_los_dot) = los_rates(
             y_eff,
-            e.vertical_m,
+            z_eff,
             e.cross_rate_mps,
             e.vertical_rate_mps,
-            geo.lookahead_horizontal_m,
-            geo.lookahead_vertical_m,
+            lookahead[0],
+            lookahead[1],
         );
         // Pitch-reference limit: the tuning's limit, and no more than the fins can hold at this
         // speed with a quarter of their travel in reserve (trim deflection <= 0.75 max).
@@ -627,12 +634,14 @@ impl Autopilot {
         };
         let lim_fin = asin(clamp(sin_fin, 0.0, 1.0));
         let lim = t.pitch_reference_limit_rad.min(lim_fin);
-        let theta_cmd_raw = leg.elevation_rad + los.pitch_rad;
+        let theta_cmd_raw = path.elevation_rad + los.pitch_rad;
+        st.ilos.record_pitch_limit(theta_cmd_raw, lim);
         if theta_cmd_raw.abs() > lim {
             theta_los_dot = 0.0;
         }
         let theta_cmd = clamp(theta_cmd_raw, -lim, lim);
-        let psi_cmd = wrap_pi(leg.azimuth_rad + los.yaw_rad);
+        let psi_cmd = wrap_pi(path.course_rad + los.yaw_rad);
+        let psi_cmd_rate = psi_los_dot + path.course_rate_radps;
 
         // Reference model.
         let u_cmd = if self.speed_override_mps > 0.0 {
@@ -657,8 +666,7 @@ impl Autopilot {
             st.yaw_ref.reset(psi, r / cos_t);
         }
         st.engaged = engaged;
-        let authority = clamp(u / cfg.pole_reference_speed_mps, 0.0, 1.0);
-        let yaw_rate_max = cfg.yaw_rate_max_radps * authority.max(0.2);
+        let yaw_rate_max = cfg.yaw_rate_limit_radps(u);
         if engaged {
             st.pitch_ref.step(
                 theta_cmd,
@@ -671,7 +679,7 @@ impl Autopilot {
             );
             st.yaw_ref.step(
                 psi_cmd,
-                psi_los_dot,
+                psi_cmd_rate,
                 t.reference_bandwidth_radps,
                 yaw_rate_max,
                 cfg.angle_accel_max_radps2,

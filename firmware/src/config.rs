@@ -46,6 +46,23 @@ pub struct AutopilotConfig {
     /// Acceleration limit of the speed reference, m/s^2; default 0.14 (full thrust, 177 N,
     /// accelerates the 1217 kg surge mass at 0.145 m/s^2 from rest).
     pub speed_accel_max_mps2: f32,
+    /// Course lead of the turn fillets (`guidance::turn`) in multiples of the yaw loop's
+    /// nominal ramp lag `1/|p1| + 1/|p2|` (4.2 s with the default yaw poles); range [0, 4],
+    /// default 1.7. Chosen on the realistic HUGIN plant (scenario mission-turns, 90 deg turns
+    /// at 1.5 m/s): 1.5 leaves 0.6 m cross-track overshoot and 32 s to |y| < 0.5 m, 1.9
+    /// cuts inside and takes 35 s, 1.7 gives 0.005 m and 27 s. The lag beyond the nominal
+    /// poles comes from the initial wrong-way rudder (sway coupling), the reference model's
+    /// acceleration limit and the plant's departure from the control model.
+    pub turn_lead_factor: f32,
+}
+
+impl AutopilotConfig {
+    /// Yaw-rate limit of the yaw reference at surge speed `u_mps`: `yaw_rate_max_radps`
+    /// scaled by `u / pole_reference_speed_mps` in [0.2, 1], rad/s.
+    pub fn yaw_rate_limit_radps(&self, u_mps: f32) -> f32 {
+        let authority = crate::math::clamp(u_mps / self.pole_reference_speed_mps, 0.0, 1.0);
+        self.yaw_rate_max_radps * authority.max(0.2)
+    }
 }
 
 impl Default for AutopilotConfig {
@@ -65,6 +82,7 @@ impl Default for AutopilotConfig {
             yaw_rate_max_radps: 0.12,
             angle_accel_max_radps2: 0.05,
             speed_accel_max_mps2: 0.14,
+            turn_lead_factor: 1.7,
         }
     }
 }

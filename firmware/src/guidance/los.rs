@@ -60,6 +60,19 @@ impl IntegralLos {
 
     /// Advances the integral by `dt_s` with gain `gain` and returns the effective error.
     pub fn update(&mut self, y_m: f32, lookahead_m: f32, gain: f32, dt_s: f32) -> f32 {
+        self.update_held(y_m, lookahead_m, gain, dt_s, false)
+    }
+
+    /// As [`IntegralLos::update`], but with `hold` the integral keeps its value (anti-windup
+    /// while the command it feeds is at a limit); bound and corridor reset still apply.
+    pub fn update_held(
+        &mut self,
+        y_m: f32,
+        lookahead_m: f32,
+        gain: f32,
+        dt_s: f32,
+        hold: bool,
+    ) -> f32 {
         if gain.is_nan() || gain <= 0.0 || !y_m.is_finite() {
             self.state_m = 0.0;
             return y_m;
@@ -70,7 +83,11 @@ impl IntegralLos {
         }
         let y_eff = y_m + gain * self.state_m;
         let rate = lookahead_m * y_m / (y_eff * y_eff + lookahead_m * lookahead_m);
-        let next = self.state_m + rate * dt_s;
+        let next = if hold {
+            self.state_m
+        } else {
+            self.state_m + rate * dt_s
+        };
         let lim = Self::LIMIT_M / gain;
         self.state_m = if next.is_finite() {
             next.max(-lim).min(lim)

@@ -152,6 +152,21 @@ impl Mission {
             .map_or(0.0, |w| w.speed_mps)
     }
 
+    /// Way-point `k`, if it exists.
+    pub fn waypoint(&self, k: usize) -> Option<&Waypoint> {
+        self.waypoints.get(k)
+    }
+
+    /// Moves on to the next leg now (a turn started); `Complete` on the last leg.
+    pub fn advance(&mut self) -> LegSwitch {
+        if self.leg + 2 < self.waypoints.len() {
+            self.set_leg(self.leg + 1);
+            LegSwitch::Next
+        } else {
+            LegSwitch::Complete
+        }
+    }
+
     /// Restarts at leg 0.
     pub fn restart(&mut self) {
         self.set_leg(0);
@@ -191,12 +206,7 @@ impl Mission {
         if !done {
             return LegSwitch::Stay;
         }
-        if self.leg + 2 < self.waypoints.len() {
-            self.set_leg(self.leg + 1);
-            LegSwitch::Next
-        } else {
-            LegSwitch::Complete
-        }
+        self.advance()
     }
 }
 

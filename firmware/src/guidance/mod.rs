@@ -1,8 +1,15 @@
-//! Guidance: the leg frame, Line-of-Sight angles (eqs. (8)-(13)) and way-point switching.
+//! Guidance: the leg frame, Line-of-Sight angles (eqs. (8)-(13)), way-point switching,
+//! circular-arc fillets between legs and integral LOS on both axes.
+pub mod integral;
 pub mod leg;
 pub mod los;
 pub mod mission;
+pub mod route;
+pub mod turn;
 
+pub use integral::IntegralLos3d;
 pub use leg::{LegFrame, PathErrors};
 pub use los::{los_angles, los_rates, IntegralLos, LosAngles};
 pub use mission::{LegSwitch, Mission, MissionError, MissionGeometry};
+pub use route::{PathReference, Route, RouteEvent, TurnLimits};
+pub use turn::{turn_radius_m, ArcErrors, Turn};
