@@ -8,6 +8,7 @@
 //!
 //! Longer run with plots: `host-sim run host-sim/scenarios/mission-turns.toml`.
 
+use firmware::guidance::{Turn, TurnLimits};
 use host_sim::report::Sample;
 use host_sim::runner::RunOutput;
 use host_sim::scenario::{scenarios_dir, Scenario, WaypointConfig};
@@ -180,4 +181,94 @@ fn mission_with_turns_both_ways_and_a_climb_arrives_on_each_new_leg() {
         hi.to_degrees()
     );
     assert!(lo.to_degrees() > -100.0 && hi.to_degrees() < 100.0);
+}
+
+/// Largest |y| on the line of leg `leg` between `from_m` and `to_m` along it, and the
+/// cross-track overshoot past the line anywhere on it.
+fn line_errors(
+    out: &RunOutput,
+    wps: &[WaypointConfig],
+    leg: usize,
+    from_m: f64,
+    to_m: f64,
+) -> (f64, f64) {
+    let (p, q) = (wps[leg].position_ned_m, wps[leg + 1].position_ned_m);
+    let c = (q[1] - p[1]).atan2(q[0] - p[0]);
+    let approach = wrap(c - azimuth(&wps[leg - 1], &wps[leg])).signum();
+    let mut worst = (0.0f64, 0.0f64);
+    for x in out
+        .samples
+        .iter()
+        .filter(|x| usize::from(x.active_leg) == leg)
+    {
+        let along = (x.north_m - p[0]) * c.cos() + (x.east_m - p[1]) * c.sin();
+        let y = (x.north_m - p[0]) * -c.sin() + (x.east_m - p[1]) * c.cos();
+        if (from_m..to_m).contains(&along) {
+            worst.0 = worst.0.max(y.abs());
+        }
+        worst.1 = worst.1.max(-approach * y);
+    }
+    worst
+}
+
+#[test]
+fn lawnmower_lines_50_m_apart_start_on_the_line() {
+    // Two 90 deg turns 50 m apart at each end of 300 m lines, at 1.5 m/s and at 4 kn.
+    // Measured (main, 1.5 m/s: the first 60-90 m of each line up to 15 m off):
+    // - 1.5 m/s: R = 20.8 m fits (T = 20.8 m <= 25 m); from T to 90 m along each line
+    //   |y| <= 0.243 m, overshoot 0.005 m.
+    // - 2.058 m/s: R = 28.6 m does not fit and shrinks to 25 m (T = half the 50 m leg, no
+    //   straight between the arcs): the vehicle lags the tighter arc and reaches the line
+    //   late: |y| <= 4.38 m from T to 90 m, no overshoot, |y| < 0.5 m 34 s after the
+    //   second turn's switch.
+    for (speed, max_y_bound) in [(1.5, 0.5), (2.058, 5.0)] {
+        let mut s = mission_turns();
+        s.initial.velocity_body_mps = [speed, 0.0, 0.0];
+        s.duration_s = 1400.0 / speed;
+        let pts = [
+            [0.0, 0.0],
+            [300.0, 0.0],
+            [300.0, 50.0],
+            [0.0, 50.0],
+            [0.0, 100.0],
+            [300.0, 100.0],
+        ];
+        s.mission.waypoints = pts
+            .iter()
+            .map(|p| WaypointConfig {
+                position_ned_m: [p[0], p[1], 100.0],
+                speed_mps: speed,
+            })
+            .collect();
+        let out = run_captured(&s).expect("runs");
+        let wps = &s.mission.waypoints;
+        for f in turn_figures(&out, wps) {
+            println!("{speed} m/s: {f:?}");
+        }
+        // The long lines after the two turns: legs 2 and 4. The planned fillet's tangent
+        // length (firmware geometry) marks where the line itself starts.
+        let cfg = firmware::AutopilotConfig::default();
+        let limits = TurnLimits {
+            yaw_rate_max_radps: cfg.yaw_rate_max_radps,
+            reference_speed_mps: cfg.pole_reference_speed_mps,
+        };
+        let p = |k: usize| wps[k].position_ned_m.map(|x| x as f32);
+        let turn = Turn::new(p(1), p(2), p(3), limits.radius_m(speed as f32)).expect("fillet");
+        let t_m = f64::from(turn.tangent_m);
+        println!("{speed} m/s: R {:.2} m, T {t_m:.2} m", turn.radius_m);
+        for leg in [2, 4] {
+            let (max_y, over) = line_errors(&out, wps, leg, t_m, 90.0);
+            println!(
+                "{speed} m/s, line {leg}: max |y| T..90 m {max_y:.3} m, overshoot {over:.3} m"
+            );
+            assert!(
+                max_y < max_y_bound && over < 0.5,
+                "{speed} m/s leg {leg}: {max_y} {over}"
+            );
+        }
+        assert_eq!(
+            out.last_telemetry.map(|t| t.mode),
+            Some(protocol::Mode::Complete)
+        );
+    }
 }

@@ -17,6 +17,7 @@
 use super::leg::PathErrors;
 use super::mission::{LegSwitch, Mission};
 use super::turn::{turn_radius_m, Turn};
+use crate::math::sqrt;
 
 /// What the vehicle can turn: the reference model's yaw-rate limit and its speed scaling.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,6 +78,8 @@ pub struct Route {
     limits: TurnLimits,
     turn: Option<Turn>,
     turn_speed_mps: f32,
+    /// The fillet after `turn` (at the end of the next leg): the course lead may reach it.
+    next: Option<Turn>,
     on_arc: bool,
 }
 
@@ -88,6 +91,7 @@ impl Route {
             limits,
             turn: None,
             turn_speed_mps: 0.0,
+            next: None,
             on_arc: false,
         };
         r.restart();
@@ -116,36 +120,47 @@ impl Route {
         self.plan();
     }
 
-    /// Builds the fillet at the end of the active leg.
-    fn plan(&mut self) {
-        let k = self.mission.active_leg();
+    /// The fillet at the corner way-point `k + 1` (legs `k` and `k + 1`) and its speed.
+    fn fillet(&self, k: usize) -> (Option<Turn>, f32) {
         let m = &self.mission;
-        self.turn = match (m.waypoint(k), m.waypoint(k + 1), m.waypoint(k + 2)) {
+        match (m.waypoint(k), m.waypoint(k + 1), m.waypoint(k + 2)) {
             (Some(a), Some(b), Some(c)) => {
                 let speed = b.speed_mps.max(c.speed_mps);
-                self.turn_speed_mps = speed;
                 let radius = self.limits.radius_m(speed);
-                Turn::new(a.position_ned_m, b.position_ned_m, c.position_ned_m, radius)
+                let t = Turn::new(a.position_ned_m, b.position_ned_m, c.position_ned_m, radius);
+                (t, speed)
             }
-            _ => None,
-        };
+            _ => (None, 0.0),
+        }
+    }
+
+    /// Builds the fillets at the end of the active leg and of the one after it.
+    fn plan(&mut self) {
+        let k = self.mission.active_leg();
+        (self.turn, self.turn_speed_mps) = self.fillet(k);
+        self.next = self.fillet(k + 1).0;
     }
 
     /// Advances along the route at `pos_ned_m`; `yaw_lag_s` is the yaw loop's ramp lag (the
     /// course lead, [`TurnLimits::lead_m`]).
     pub fn update(&mut self, pos_ned_m: &[f32; 3], yaw_lag_s: f32) -> RouteEvent {
+        let mut event = RouteEvent::Stay;
+        if self.on_arc && self.turn.is_some_and(|t| t.finished(pos_ned_m)) {
+            self.on_arc = false;
+            self.plan();
+            event = RouteEvent::TurnEnded;
+        }
+        // Back-to-back fillets: the next arc may start in the step the last one ended.
         let lead_m = self.limits.lead_m(self.turn_speed_mps, yaw_lag_s);
-        if self.on_arc {
-            if self.turn.is_some_and(|t| t.finished(pos_ned_m)) {
-                self.on_arc = false;
-                self.plan();
-                return RouteEvent::TurnEnded;
-            }
-        } else if self.turn.is_some_and(|t| t.entered(pos_ned_m, lead_m))
+        if !self.on_arc
+            && self.turn.is_some_and(|t| t.entered(pos_ned_m, lead_m))
             && self.mission.advance() == LegSwitch::Next
         {
             self.on_arc = true;
             return RouteEvent::TurnStarted;
+        }
+        if event == RouteEvent::TurnEnded {
+            return event;
         }
         match self.mission.update(pos_ned_m) {
             LegSwitch::Stay => RouteEvent::Stay,
@@ -170,12 +185,29 @@ impl Route {
             Some(t) if self.on_arc => {
                 let lead_m = self.limits.lead_m(self.turn_speed_mps, yaw_lag_s);
                 let a = t.errors(pos_ned_m, vel_ned_mps, lead_m);
-                PathReference {
+                let mut r = PathReference {
                     errors: a.errors,
                     course_rad: a.course_rad,
                     course_rate_radps: a.course_rate_radps,
                     elevation_rad: a.elevation_rad,
+                };
+                // A lead point past this arc's end and the straight after it lies on the
+                // next arc: its course (and rate) there, so back-to-back turns join smoothly.
+                if let Some(n) = self.next {
+                    let (x, w) = (&t.exit_ned_m, &n.wheel_over_ned_m);
+                    let gap = sqrt((w[0] - x[0]) * (w[0] - x[0]) + (w[1] - x[1]) * (w[1] - x[1]));
+                    let beyond = a.errors.along_m + lead_m - t.arc_length_m() - gap;
+                    if beyond > 0.0 {
+                        let (course, on_next) = n.course_at(beyond);
+                        r.course_rad = course;
+                        r.course_rate_radps = if on_next {
+                            n.course_rate_radps(a.errors.along_rate_mps)
+                        } else {
+                            0.0
+                        };
+                    }
                 }
+                r
             }
             _ => {
                 let f = self.mission.frame();

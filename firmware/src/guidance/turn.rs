@@ -63,7 +63,7 @@ pub fn turn_radius_m(speed_mps: f32, yaw_rate_max_radps: f32) -> f32 {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ArcErrors {
     /// Errors: along = arc length flown from `W` (at the vehicle's arc angle), cross = `y`,
-    /// vertical = `z`, and their rates.
+    /// vertical = `z`, and their rates (along: of that arc length).
     pub errors: PathErrors,
     /// Reference course (path tangent azimuth), rad NED.
     pub course_rad: f32,
@@ -176,6 +176,31 @@ impl Turn {
         (pos_ned_m[0] - x[0]) * self.dir_out[0] + (pos_ned_m[1] - x[1]) * self.dir_out[1] >= 0.0
     }
 
+    /// Horizontal arc length, m.
+    pub fn arc_length_m(&self) -> f32 {
+        self.radius_m * self.change_rad.abs()
+    }
+
+    /// Path course at arc length `s_m` from W (the incoming course before W, the outgoing one
+    /// after X), and whether that point is on the arc.
+    pub fn course_at(&self, s_m: f32) -> (f32, bool) {
+        let ahead = s_m / self.radius_m;
+        if ahead <= 0.0 {
+            (self.course_in_rad, false)
+        } else if ahead >= self.change_rad.abs() {
+            (wrap_pi(self.course_in_rad + self.change_rad), false)
+        } else {
+            let phi = self.start_angle_rad + self.sign() * ahead;
+            (wrap_pi(phi + self.sign() * FRAC_PI_2), true)
+        }
+    }
+
+    /// Course rate of a point moving along the arc at `speed_mps` (the signed curvature
+    /// times the speed), rad/s.
+    pub fn course_rate_radps(&self, speed_mps: f32) -> f32 {
+        self.sign() * speed_mps / self.radius_m
+    }
+
     /// Errors of a vehicle at `pos_ned_m` with NED velocity `vel_ned_mps` to the fillet
     /// (the tangent lines before W and after X), and the reference course `lead_m` ahead.
     pub fn errors(&self, pos_ned_m: &[f32; 3], vel_ned_mps: &[f32; 3], lead_m: f32) -> ArcErrors {
@@ -217,15 +242,8 @@ impl Turn {
             (s * (self.radius_m - r), -s * radial_rate)
         };
         // Reference course: the path tangent `lead_m` ahead, held at the end courses.
-        let ahead = flown + lead_m.max(0.0) / self.radius_m;
-        let (course, course_rate) = if ahead <= 0.0 {
-            (self.course_in_rad, 0.0)
-        } else if ahead >= total {
-            (wrap_pi(self.course_in_rad + self.change_rad), 0.0)
-        } else {
-            let phi_ahead = self.start_angle_rad + s * ahead;
-            (wrap_pi(phi_ahead + s * FRAC_PI_2), phi_rate)
-        };
+        let (course, on_arc) = self.course_at(self.radius_m * flown + lead_m.max(0.0));
+        let course_rate = if on_arc { phi_rate } else { 0.0 };
         let ce = self.cos_elevation;
         ArcErrors {
             errors: PathErrors {
@@ -234,7 +252,7 @@ impl Turn {
                 vertical_m: ce * (pos_ned_m[2] - depth_ref),
                 cross_rate_mps: cross_rate,
                 vertical_rate_mps: ce * (v[2] - depth_ref_rate),
-                along_rate_mps: s * tangential,
+                along_rate_mps: self.radius_m * s * phi_rate,
             },
             course_rad: course,
             course_rate_radps: course_rate,

@@ -190,8 +190,10 @@ fn rates_match_finite_differences_of_the_errors_and_the_path_angle() {
         let dz = fd(ep.errors.vertical_m, em.errors.vertical_m);
         assert!((dz - e0.errors.vertical_rate_mps).abs() < 5e-3);
         let ds = fd(ep.errors.along_m, em.errors.along_m);
-        // Along the arc length at radius R: d(R alpha)/dt = (R / r) v_t.
-        assert!((ds - e0.errors.along_rate_mps * t.radius_m / 27.0).abs() < 5e-3);
+        assert!((ds - e0.errors.along_rate_mps).abs() < 5e-3);
+        // Arc-length rate and course rate: d(course)/dt = (signed curvature) ds/dt.
+        let c = t.course_rate_radps(e0.errors.along_rate_mps);
+        assert!((c - e0.course_rate_radps).abs() < 1e-5);
     }
 }
 
