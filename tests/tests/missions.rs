@@ -140,15 +140,15 @@ fn mission_with_turns_both_ways_and_a_climb_arrives_on_each_new_leg() {
     }
     assert_eq!(figs.len(), 3, "every turn flown");
     assert!(figs.iter().any(|f| f.change_deg > 0.0) && figs.iter().any(|f| f.change_deg < 0.0));
-    // Measured: cross-track overshoot 0.005 / 0.006 / 0.006 m, heading overshoot 0.3 / 0.4 /
-    // 0.5 deg, |y| < 0.5 m from 27.0 / 26.9 / 26.6 s after the switch (the wheel-over point
-    // minus the course lead: the arc alone takes 21.8 s at R = 20.8 m).
+    // Measured: cross-track overshoot 0.005 / 0.005 / 0.005 m, heading overshoot 0.22 / 0.25
+    // / 0.38 deg, |y| < 0.5 m from 27.4 / 27.3 / 26.9 s after the switch (the wheel-over
+    // point minus the 10.6 m course lead: the arc alone takes 21.8 s at R = 20.8 m).
     for f in &figs {
         assert!(f.cross_overshoot_m <= 2.0, "{f:?}");
         assert!(f.heading_overshoot_deg <= 10.0, "{f:?}");
         assert!(f.settle_s < 30.0, "{f:?}");
         // Not fixed here (the yaw controller's initial wrong-way rudder, its own issue):
-        // measured 9.0-9.3 deg against the turn in the first seconds (main: 5 deg); a guard.
+        // measured 10.0 deg against the turn in the first seconds (main: 5 deg); a guard.
         assert!(f.wrong_way_rudder_deg < 12.0, "{f:?}");
         // Depth on the new leg from 30 s after the switch (the climb leg is leg 1): measured
         // 0.48 / 0.70 / 0.03 m.
@@ -216,10 +216,10 @@ fn lawnmower_lines_50_m_apart_start_on_the_line() {
     // Two 90 deg turns 50 m apart at each end of 300 m lines, at 1.5 m/s and at 4 kn.
     // Measured (main, 1.5 m/s: the first 60-90 m of each line up to 15 m off):
     // - 1.5 m/s: R = 20.8 m fits (T = 20.8 m <= 25 m); from T to 90 m along each line
-    //   |y| <= 0.243 m, overshoot 0.005 m.
+    //   |y| <= 0.281 m, overshoot 0.006 m.
     // - 2.058 m/s: R = 28.6 m does not fit and shrinks to 25 m (T = half the 50 m leg, no
     //   straight between the arcs): the vehicle lags the tighter arc and reaches the line
-    //   late: |y| <= 4.38 m from T to 90 m, no overshoot, |y| < 0.5 m 34 s after the
+    //   late: |y| <= 4.40 m from T to 90 m, no overshoot, |y| < 0.5 m 34 s after the
     //   second turn's switch.
     for (speed, max_y_bound) in [(1.5, 0.5), (2.058, 5.0)] {
         let mut s = mission_turns();

@@ -315,4 +315,84 @@ mod tests {
         assert_eq!(r.update(&[96.0, 0.0, 0.0], 4.0), RouteEvent::Switched);
         assert_eq!(r.update(&[200.0, 0.0, 0.0], 4.0), RouteEvent::Complete);
     }
+
+    #[test]
+    fn back_to_back_fillets_keep_the_lead_course_continuous() {
+        // Lawnmower ends 50 m apart at 2.058 m/s: R = 28.6 m does not fit, both arcs shrink to
+        // 25 m and meet with no straight between; the lead (14 m) spans the joint.
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [300.0, 0.0, 0.0],
+            [300.0, 50.0, 0.0],
+            [0.0, 50.0, 0.0],
+        ];
+        let mut w = heapless::Vec::new();
+        for p in &pts {
+            w.push(Waypoint {
+                position_ned_m: *p,
+                speed_mps: 2.058,
+            })
+            .unwrap();
+        }
+        let up = MissionUpload {
+            seq: 1,
+            lookahead_horizontal_m: 20.0,
+            lookahead_vertical_m: 20.0,
+            acceptance_radius_m: 5.0,
+            waypoints: w,
+        };
+        let limits = TurnLimits {
+            yaw_rate_max_radps: 0.12,
+            reference_speed_mps: 1.5,
+        };
+        let mut r = Route::new(Mission::from_upload(&up, 3.0).unwrap(), limits);
+        let t1 = *r.turn().unwrap();
+        let t2 = Turn::new(pts[1], pts[2], pts[3], limits.radius_m(2.058)).unwrap();
+        assert!((t1.radius_m - 25.0).abs() < 1e-3 && (t2.radius_m - 25.0).abs() < 1e-3);
+        // The ideal path: north to W1, arc 1, arc 2, south; 0.25 m steps.
+        let mut path: heapless::Vec<[f32; 3], 2048> = heapless::Vec::new();
+        let mut n = 0.0f32;
+        while n < t1.wheel_over_ned_m[0] {
+            path.push([n, 0.0, 0.0]).unwrap();
+            n += 0.25;
+        }
+        for t in [&t1, &t2] {
+            let c = t.center_ne_m;
+            let w = t.wheel_over_ned_m;
+            let a0 = (w[1] - c[1]).atan2(w[0] - c[0]);
+            let steps = (t.arc_length_m() / 0.25) as usize;
+            for k in 0..steps {
+                let a = a0 + t.change_rad * k as f32 / steps as f32;
+                path.push([c[0] + 25.0 * a.cos(), c[1] + 25.0 * a.sin(), 0.0])
+                    .unwrap();
+            }
+        }
+        for k in 0..200 {
+            path.push([t2.exit_ned_m[0] - k as f32 * 0.25, 50.0, 0.0])
+                .unwrap();
+        }
+        let lag_s = 7.1;
+        let mut events: heapless::Vec<(RouteEvent, usize), 8> = heapless::Vec::new();
+        let mut last: Option<f32> = None;
+        for p in &path {
+            let ev = r.update(p, lag_s);
+            if ev != RouteEvent::Stay {
+                events.push((ev, r.mission().active_leg())).unwrap();
+            }
+            let refr = r.reference(p, &[0.0; 3], lag_s);
+            assert!(refr.errors.cross_m.abs() < 0.05, "{p:?} {refr:?}");
+            if let Some(c) = last {
+                // 0.25 m along a 25 m arc turns the tangent by 0.01 rad.
+                let d = crate::math::wrap_pi(refr.course_rad - c).abs();
+                assert!(d < 0.012, "course jump {d} rad at {p:?} after {events:?}");
+            }
+            last = Some(refr.course_rad);
+        }
+        // The second arc starts in the step the first one ends (reported as its start).
+        use RouteEvent::{TurnEnded, TurnStarted};
+        assert_eq!(
+            events.as_slice(),
+            [(TurnStarted, 1), (TurnStarted, 2), (TurnEnded, 2)]
+        );
+    }
 }

@@ -14,8 +14,9 @@
 //! Lead: the yaw loop follows a course ramp with a lag (nominally `1/|p1| + 1/|p2|` for the
 //! two closed-loop yaw poles, 4.2 s with the default tuning; on the realistic plant about 1.7
 //! times that, `AutopilotConfig::turn_lead_factor`), so a reference course taken at the
-//! vehicle's own arc angle leaves it outside the arc for the whole turn (measured without
-//! lead: 2.8 m cross-track and 8.7 deg heading overshoot on a 90 deg turn at 1.5 m/s). The
+//! vehicle's own arc angle leaves it outside the arc for the whole turn (measured on a 90 deg
+//! turn at 1.5 m/s: without lead 8.1 m cross-track and 21 deg heading overshoot, with the
+//! nominal lag 2.8 m and 8.7 deg, with 1.7 times it 0.005 m and 0.4 deg). The
 //! reference course is therefore the tangent `lead_m` ahead along the path (the course ramp
 //! starts `lead_m` before W and ends `lead_m` before X); the errors stay those to the path
 //! itself. Before W and after X the errors are those to the incoming and outgoing tangent
@@ -62,8 +63,9 @@ pub fn turn_radius_m(speed_mps: f32, yaw_rate_max_radps: f32) -> f32 {
 /// Errors to the arc and the reference course and flight-path angle there.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ArcErrors {
-    /// Errors: along = arc length flown from `W` (at the vehicle's arc angle), cross = `y`,
-    /// vertical = `z`, and their rates (along: of that arc length).
+    /// Errors: along = path length from `W` (the arc length at the vehicle's arc angle on the
+    /// arc, the line distance before W and after X), cross = `y`, vertical = `z`, and their
+    /// rates.
     pub errors: PathErrors,
     /// Reference course (path tangent azimuth), rad NED.
     pub course_rad: f32,
@@ -227,32 +229,43 @@ impl Turn {
         } else {
             0.0
         };
-        // Cross-track error: to the tangent line before W and after X, radial on the arc
-        // (continuous at both ends: the radius there is the lines' normal).
-        let line = |p: &[f32; 3], dir: &[f32; 2]| {
-            let n = [-dir[1], dir[0]];
-            let y = (pos_ned_m[0] - p[0]) * n[0] + (pos_ned_m[1] - p[1]) * n[1];
-            (y, v[0] * n[0] + v[1] * n[1])
+        // Errors to the tangent line before W and after X, to the circle on the arc
+        // (continuous at both ends: the radius there is the lines' normal). Along: the path
+        // length from W (negative before it).
+        let line = |p: &[f32; 3], dir: &[f32; 2], s0: f32| {
+            let rel = [pos_ned_m[0] - p[0], pos_ned_m[1] - p[1]];
+            let y = -rel[0] * dir[1] + rel[1] * dir[0];
+            let along = s0 + rel[0] * dir[0] + rel[1] * dir[1];
+            let rates = (
+                -v[0] * dir[1] + v[1] * dir[0],
+                v[0] * dir[0] + v[1] * dir[1],
+            );
+            (y, along, rates)
         };
-        let (cross, cross_rate) = if flown < 0.0 {
-            line(&self.wheel_over_ned_m, &self.dir_in)
+        let (cross, along, (cross_rate, along_rate)) = if flown < 0.0 {
+            line(&self.wheel_over_ned_m, &self.dir_in, 0.0)
         } else if flown > total {
-            line(&self.exit_ned_m, &self.dir_out)
+            line(&self.exit_ned_m, &self.dir_out, self.arc_length_m())
         } else {
-            (s * (self.radius_m - r), -s * radial_rate)
+            let arc_rates = (-s * radial_rate, self.radius_m * s * phi_rate);
+            (s * (self.radius_m - r), self.radius_m * flown, arc_rates)
         };
         // Reference course: the path tangent `lead_m` ahead, held at the end courses.
-        let (course, on_arc) = self.course_at(self.radius_m * flown + lead_m.max(0.0));
-        let course_rate = if on_arc { phi_rate } else { 0.0 };
+        let (course, on_arc) = self.course_at(along + lead_m.max(0.0));
+        let course_rate = if on_arc {
+            self.course_rate_radps(along_rate)
+        } else {
+            0.0
+        };
         let ce = self.cos_elevation;
         ArcErrors {
             errors: PathErrors {
-                along_m: self.radius_m * flown,
+                along_m: along,
                 cross_m: cross,
                 vertical_m: ce * (pos_ned_m[2] - depth_ref),
                 cross_rate_mps: cross_rate,
                 vertical_rate_mps: ce * (v[2] - depth_ref_rate),
-                along_rate_mps: self.radius_m * s * phi_rate,
+                along_rate_mps: along_rate,
             },
             course_rad: course,
             course_rate_radps: course_rate,

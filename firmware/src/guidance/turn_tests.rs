@@ -246,9 +246,10 @@ fn lead_takes_the_tangent_ahead_and_the_lines_outside_the_arc() {
     let before = t.errors(&[270.0, 2.0, 0.0], &[1.0, 0.3, 0.0], lead);
     assert!((before.errors.cross_m - 2.0).abs() < 1e-4 && before.course_rad == 0.0);
     assert!((before.errors.cross_rate_mps - 0.3).abs() < 1e-6);
-    // 3 m before W on the line: the radius vector is atan(3 / 20) short of W's.
+    // 3 m before W on the line with a 5 m lead: the tangent 2 m into the arc, 2 / 20 rad.
     let before_lead = t.errors(&[277.0, 0.0, 0.0], &[0.0; 3], lead);
-    assert!((f64::from(before_lead.course_rad) - (0.25 - (0.15f64).atan())).abs() < 1e-4);
+    assert!((before_lead.course_rad - 0.1).abs() < 1e-5);
+    assert!((before_lead.errors.along_m + 3.0).abs() < 1e-4);
     let after = t.errors(&[298.5, 30.0, 0.0], &[0.2, 1.5, 0.0], lead);
     assert!((after.errors.cross_m - 1.5).abs() < 1e-4);
     assert!((after.course_rad - FRAC_PI_2).abs() < 1e-6 && after.course_rate_radps == 0.0);
