@@ -355,11 +355,7 @@ impl Autopilot {
             return Err(NackReason::WrongMode);
         }
         let mission = Mission::from_upload(m, self.cfg.max_speed_mps)?;
-        let limits = TurnLimits {
-            yaw_rate_max_radps: self.cfg.yaw_rate_max_radps,
-            reference_speed_mps: self.cfg.pole_reference_speed_mps,
-        };
-        self.route = Some(Route::new(mission, limits));
+        self.route = Some(Route::new(mission, TurnLimits::from_config(&self.cfg)));
         // A new mission always needs a new Arm: it disarms, and it ends a (recoverable)
         // failsafe so that recovery cannot start tracking a mission nobody armed.
         if matches!(self.mode, Mode::Armed | Mode::Failsafe | Mode::Complete) {

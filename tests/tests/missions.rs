@@ -247,11 +247,7 @@ fn lawnmower_lines_50_m_apart_start_on_the_line() {
         }
         // The long lines after the two turns: legs 2 and 4. The planned fillet's tangent
         // length (firmware geometry) marks where the line itself starts.
-        let cfg = firmware::AutopilotConfig::default();
-        let limits = TurnLimits {
-            yaw_rate_max_radps: cfg.yaw_rate_max_radps,
-            reference_speed_mps: cfg.pole_reference_speed_mps,
-        };
+        let limits = TurnLimits::from_config(&firmware::AutopilotConfig::default());
         let p = |k: usize| wps[k].position_ned_m.map(|x| x as f32);
         let turn = Turn::new(p(1), p(2), p(3), limits.radius_m(speed as f32)).expect("fillet");
         let t_m = f64::from(turn.tangent_m);

@@ -37,9 +37,23 @@ impl TurnLimits {
 
     /// Lead distance of the reference course at `speed_mps` for a yaw-loop lag `lag_s` at
     /// the pole reference speed: below that speed the poles scale with u, so the lag grows as
-    /// 1/u and the distance stays `lag_s * reference_speed_mps`, m.
+    /// 1/u and the distance stays `lag_s * reference_speed_mps`, m. The lag is taken in
+    /// [0, `MAX_LAG_S`] (NaN: 0).
     pub fn lead_m(&self, speed_mps: f32, lag_s: f32) -> f32 {
-        lag_s.max(0.0) * speed_mps.max(self.reference_speed_mps)
+        crate::math::clamp(lag_s, 0.0, MAX_LAG_S) * speed_mps.max(self.reference_speed_mps)
+    }
+}
+
+/// Largest yaw-loop lag used for the course lead, s (poles slower than about 0.05 rad/s).
+pub const MAX_LAG_S: f32 = 60.0;
+
+impl TurnLimits {
+    /// The limits of the autopilot configuration `cfg`.
+    pub fn from_config(cfg: &crate::config::AutopilotConfig) -> Self {
+        Self {
+            yaw_rate_max_radps: cfg.yaw_rate_max_radps,
+            reference_speed_mps: cfg.pole_reference_speed_mps,
+        }
     }
 }
 
@@ -304,6 +318,21 @@ mod tests {
         );
         // The next fillet (east to south at (300, 300): 90 deg right) is planned.
         assert!(r.turn().unwrap().change_rad > 0.0);
+    }
+
+    #[test]
+    fn radius_and_lead_follow_the_speed_scaling_of_the_yaw_loop() {
+        let l = TurnLimits::from_config(&crate::config::AutopilotConfig::default());
+        // Above the reference speed the rate limit is constant: R ~ U.
+        assert!((l.radius_m(3.0) / l.radius_m(1.5) - 2.0).abs() < 1e-5);
+        // Below it the limit scales with U (down to 0.2 of it): R constant.
+        assert!((l.radius_m(0.75) - l.radius_m(1.5)).abs() < 1e-4);
+        assert!(l.radius_m(0.1) < l.radius_m(0.3));
+        // Lead: the lag times the speed, at least the reference speed; bounded.
+        assert!((l.lead_m(2.0, 4.0) - 8.0).abs() < 1e-6);
+        assert!((l.lead_m(0.5, 4.0) - 6.0).abs() < 1e-6);
+        assert_eq!(l.lead_m(1.5, f32::NAN), 0.0);
+        assert!((l.lead_m(1.5, f32::INFINITY) - MAX_LAG_S * 1.5).abs() < 1e-3);
     }
 
     #[test]
