@@ -103,6 +103,9 @@ fn plain_los_keeps_the_theoretical_horizontal_offset() {
         // down-current.
         let v_perp = c[1];
         let expect = theory(v_perp);
+        // Vertical, not asserted: measured 0.746 m for 0.05 m/s against the crab theory's
+        // 0.667 m (+12 %: holding a pitch angle the vehicle also heaves with its trim; the
+        // same figure as before the vertical integral existed).
         let z_theory = theory(w);
         println!(
             "plain: toward {dir:>3} deg, w {w:+.2}: y {y:+.4} m (theory {expect:+.4}), \
