@@ -105,7 +105,10 @@ fn pages_arrive_while_tracking_and_the_legs_follow_them() {
         assert_eq!((c.mode, t.active_leg), (Mode::Tracking, target as u32));
         assert_eq!(c.status & status::MISSION_STARVED, 0);
     }
-    // Way-point 3 is the last received: reaching it starves the mission on leg 2.
+    // Way-point 3 is the last received: reaching it starves the mission on leg 2 (the step
+    // that ends the turn onto leg 2 only ends it; the next one checks the leg's end).
+    let _ = step(&mut ap, &frame(k, stair(3)));
+    k += 1;
     let (c, t) = step(&mut ap, &frame(k, stair(3)));
     k += 1;
     assert_eq!((c.mode, t.active_leg), (Mode::Tracking, 2));

@@ -251,6 +251,21 @@ impl Mission {
             .map_or(0.0, |w| w.speed_mps)
     }
 
+    /// Moves on to the next leg now (a turn started): `Complete` on the last leg, `Stay` (and
+    /// starved) when the next leg's end way-point has not arrived yet.
+    pub fn advance(&mut self) -> LegSwitch {
+        if self.leg + 2 >= self.total {
+            return LegSwitch::Complete;
+        }
+        if self.waypoints.get(self.leg + 2).is_none() {
+            // Finished, but the next way-point has not arrived: hold this leg's line.
+            self.starved = true;
+            return LegSwitch::Stay;
+        }
+        self.set_leg(self.leg + 1);
+        LegSwitch::Next
+    }
+
     /// Restarts at leg 0 (when [`Self::can_restart`]; otherwise the leg stays).
     pub fn restart(&mut self) {
         self.set_leg(0);
@@ -293,16 +308,7 @@ impl Mission {
         if !done {
             return LegSwitch::Stay;
         }
-        if self.leg + 2 >= self.total {
-            return LegSwitch::Complete;
-        }
-        if self.waypoints.get(self.leg + 2).is_none() {
-            // Finished, but the next way-point has not arrived: hold this leg's line.
-            self.starved = true;
-            return LegSwitch::Stay;
-        }
-        self.set_leg(self.leg + 1);
-        LegSwitch::Next
+        self.advance()
     }
 }
 
