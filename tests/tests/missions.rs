@@ -50,12 +50,12 @@ fn turn_figures(out: &RunOutput, wps: &[WaypointConfig]) -> Vec<TurnFigures> {
     let s = &out.samples;
     let mut figures = Vec::new();
     for leg in 1..wps.len() - 1 {
-        let Some(i0) = s.iter().position(|x| usize::from(x.active_leg) == leg) else {
+        let Some(i0) = s.iter().position(|x| x.active_leg as usize == leg) else {
             continue;
         };
         let i1 = s
             .iter()
-            .position(|x| usize::from(x.active_leg) > leg)
+            .position(|x| x.active_leg as usize > leg)
             .unwrap_or(s.len());
         let window = &s[i0..i1];
         let (a, b) = (&wps[leg], &wps[leg + 1]);
@@ -159,7 +159,7 @@ fn mission_with_turns_both_ways_and_a_climb_arrives_on_each_new_leg() {
         .windows(2)
         .all(|w| w[1].switch_s > w[0].switch_s + 60.0));
     // Legs in order, and the mission completes.
-    let legs: Vec<u8> = out.samples.iter().map(|x| x.active_leg).collect();
+    let legs: Vec<u32> = out.samples.iter().map(|x| x.active_leg).collect();
     assert!(
         legs.windows(2).all(|w| w[1] == w[0] || w[1] == w[0] + 1),
         "legs out of order"
@@ -199,7 +199,7 @@ fn line_errors(
     for x in out
         .samples
         .iter()
-        .filter(|x| usize::from(x.active_leg) == leg)
+        .filter(|x| x.active_leg as usize == leg)
     {
         let along = (x.north_m - p[0]) * c.cos() + (x.east_m - p[1]) * c.sin();
         let y = (x.north_m - p[0]) * -c.sin() + (x.east_m - p[1]) * c.cos();
