@@ -19,7 +19,7 @@ use crate::control::{
     allocate, surge_pitch, yaw, ActuatorLimits, Allocation, AngleReference, SpeedReference,
     SurgePitchInput, SurgePitchState, YawInput,
 };
-use crate::gains::{GainSchedule, SynthesisError, SynthesisTuning};
+use crate::gains::{GainSchedule, SynthesisError, SynthesisTuning, TuningError};
 use crate::guidance::{los_angles, los_rates, IntegralLos, LegSwitch, Mission};
 use crate::math::{asin, clamp, sin_cos, wrap_pi};
 use crate::model::{ControlModel, ParamError, Vec5, VehicleParams};
@@ -35,66 +35,18 @@ use protocol::{
 pub type Replies = Vec<HostBound, 2>;
 
 /// The autopilot could not be constructed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AutopilotError {
     /// A vehicle parameter is invalid.
     Vehicle(ParamError),
-    /// The tuning is invalid.
-    Tuning(NackReason),
+    /// The tuning is invalid (names the field, value and range).
+    Tuning(TuningError),
     /// Gain synthesis failed.
     Synthesis(SynthesisError),
 }
 
-/// Validates tuning ranges (not synthesis) against the loop period.
-pub fn validate_tuning(t: &ControllerTuning, loop_period_s: f32) -> Result<(), NackReason> {
-    let all = t
-        .surge_pitch_poles
-        .iter()
-        .chain(t.yaw_poles.iter())
-        .chain(
-            [
-                t.k_sigma_pitch,
-                t.k_sigma_yaw,
-                t.reference_bandwidth_radps,
-                t.speed_bandwidth_radps,
-                t.pitch_reference_limit_rad,
-                t.integral_los_gain,
-            ]
-            .iter(),
-        )
-        .all(|x| x.is_finite());
-    if !all {
-        return Err(NackReason::NonFinite);
-    }
-    if t.surge_pitch_poles
-        .iter()
-        .chain(t.yaw_poles.iter())
-        .any(|p| p.partial_cmp(&0.0) != Some(core::cmp::Ordering::Less))
-    {
-        return Err(NackReason::UnstablePoles);
-    }
-    let fastest = t
-        .surge_pitch_poles
-        .iter()
-        .chain(t.yaw_poles.iter())
-        .fold(0.0f32, |m, p| m.max(-*p));
-    let bw_ok = |w: f32| w > 0.0 && w * loop_period_s < 0.5;
-    let ok = t.k_sigma_pitch > 0.0
-        && t.k_sigma_pitch * loop_period_s < 0.5
-        && t.k_sigma_yaw > 0.0
-        && t.k_sigma_yaw * loop_period_s < 0.5
-        && fastest * loop_period_s < 0.5
-        && bw_ok(t.reference_bandwidth_radps)
-        && bw_ok(t.speed_bandwidth_radps)
-        && t.pitch_reference_limit_rad > 0.0
-        && t.pitch_reference_limit_rad <= 1.2
-        && (0.0..=1.0).contains(&t.integral_los_gain);
-    if ok {
-        Ok(())
-    } else {
-        Err(NackReason::BadGain)
-    }
-}
+/// Tuning range checks, kept here for callers of `firmware::autopilot::validate_tuning`.
+pub use crate::gains::tuning::validate_tuning;
 
 fn synthesize_schedule(
     model: &ControlModel<f64>,
@@ -364,7 +316,7 @@ impl Autopilot {
     }
 
     fn load_tuning(&mut self, t: &ControllerTuning) -> Result<(), NackReason> {
-        validate_tuning(t, self.cfg.loop_period_s)?;
+        validate_tuning(t, self.cfg.loop_period_s).map_err(NackReason::from)?;
         let schedule = synthesize_schedule(&self.model64, t, &self.cfg).map_err(|e| match e {
             SynthesisError::UnstablePole(_) | SynthesisError::RepeatedPole(_) => {
                 NackReason::UnstablePoles

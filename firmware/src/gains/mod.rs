@@ -4,6 +4,8 @@
 pub mod linalg;
 pub mod schedule;
 pub mod synthesis;
+pub mod tuning;
 
 pub use schedule::{GainSchedule, ScheduledGains, SCHEDULE_SPEEDS_MPS};
 pub use synthesis::{synthesize, SubsystemGains, SynthesisError, SynthesisTuning};
+pub use tuning::{tuning_ranges, validate_tuning, Interval, TuningError, TuningField};

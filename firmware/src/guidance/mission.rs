@@ -9,7 +9,7 @@
 
 use super::leg::LegFrame;
 use heapless::Vec;
-use protocol::{MissionUpload, NackReason, Waypoint, MAX_WAYPOINTS};
+use protocol::{MissionUpload, Waypoint, MAX_WAYPOINTS};
 
 /// Guidance geometry of a mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,32 +22,7 @@ pub struct MissionGeometry {
     pub acceptance_radius_m: f32,
 }
 
-/// Why a mission was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MissionError {
-    /// A value is NaN or infinite.
-    NonFinite,
-    /// Fewer than 2 or more than `MAX_WAYPOINTS` way-points.
-    WaypointCount,
-    /// Two consecutive way-points coincide.
-    ZeroLengthLeg,
-    /// A look-ahead or acceptance radius is not positive.
-    BadGeometry,
-    /// A leg speed is outside (0, max].
-    BadSpeed,
-}
-
-impl From<MissionError> for NackReason {
-    fn from(e: MissionError) -> Self {
-        match e {
-            MissionError::NonFinite => NackReason::NonFinite,
-            MissionError::WaypointCount => NackReason::WaypointCount,
-            MissionError::ZeroLengthLeg => NackReason::ZeroLengthLeg,
-            MissionError::BadGeometry => NackReason::BadGeometry,
-            MissionError::BadSpeed => NackReason::BadSpeed,
-        }
-    }
-}
+pub use super::mission_check::{MissionError, MissionField, MIN_WAYPOINTS};
 
 /// Result of a switching check.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,56 +50,20 @@ pub struct Mission {
 const GROWING_STEPS: u8 = 5;
 const GROWING_RANGE_FACTOR: f32 = 3.0;
 
-fn finite3(p: &[f32; 3]) -> bool {
-    p.iter().all(|x| x.is_finite())
-}
-
 fn distance(a: &[f32; 3], b: &[f32; 3]) -> f32 {
     let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     crate::math::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 }
 
 impl Mission {
-    /// Validates an upload; `max_speed_mps` is the vehicle's top speed.
+    /// Validates an upload (`mission_check`); `max_speed_mps` is the vehicle's top speed.
     pub fn from_upload(m: &MissionUpload, max_speed_mps: f32) -> Result<Self, MissionError> {
         let geometry = MissionGeometry {
             lookahead_horizontal_m: m.lookahead_horizontal_m,
             lookahead_vertical_m: m.lookahead_vertical_m,
             acceptance_radius_m: m.acceptance_radius_m,
         };
-        let g = [
-            m.lookahead_horizontal_m,
-            m.lookahead_vertical_m,
-            m.acceptance_radius_m,
-        ];
-        if !g.iter().all(|x| x.is_finite()) {
-            return Err(MissionError::NonFinite);
-        }
-        if !g.iter().all(|x| *x > 0.0) {
-            return Err(MissionError::BadGeometry);
-        }
-        if m.waypoints.len() < 2 {
-            return Err(MissionError::WaypointCount);
-        }
-        for w in m.waypoints.iter() {
-            if !finite3(&w.position_ned_m) || !w.speed_mps.is_finite() {
-                return Err(MissionError::NonFinite);
-            }
-        }
-        for w in m.waypoints.iter().skip(1) {
-            if !(w.speed_mps > 0.0 && w.speed_mps <= max_speed_mps) {
-                return Err(MissionError::BadSpeed);
-            }
-        }
-        let mut frame = None;
-        for pair in m.waypoints.windows(2) {
-            if let [a, b] = pair {
-                let f = LegFrame::new(a.position_ned_m, b.position_ned_m)
-                    .ok_or(MissionError::ZeroLengthLeg)?;
-                frame.get_or_insert(f);
-            }
-        }
-        let frame = frame.ok_or(MissionError::WaypointCount)?;
+        let frame = super::mission_check::check_upload(m, max_speed_mps)?;
         Ok(Self {
             waypoints: m.waypoints.clone(),
             geometry,
@@ -229,29 +168,46 @@ mod tests {
         let mut zero = upload(&[[0.0; 3], [0.0; 3]]);
         assert_eq!(
             Mission::from_upload(&zero, 3.0),
-            Err(MissionError::ZeroLengthLeg)
+            Err(MissionError::ZeroLengthLeg {
+                index: 1,
+                position_ned_m: [0.0; 3]
+            })
         );
         zero.waypoints[1].position_ned_m[0] = f32::NAN;
-        assert_eq!(
+        assert!(matches!(
             Mission::from_upload(&zero, 3.0),
-            Err(MissionError::NonFinite)
-        );
+            Err(MissionError::NonFinite {
+                field: MissionField::Position { index: 1, axis: 0 },
+                value,
+            }) if value.is_nan()
+        ));
         let one = upload(&[[0.0; 3]]);
         assert_eq!(
             Mission::from_upload(&one, 3.0),
-            Err(MissionError::WaypointCount)
+            Err(MissionError::WaypointCount {
+                count: 1,
+                min: 2,
+                max: MAX_WAYPOINTS
+            })
         );
         let mut bad = ok.clone();
         bad.lookahead_horizontal_m = 0.0;
         assert_eq!(
             Mission::from_upload(&bad, 3.0),
-            Err(MissionError::BadGeometry)
+            Err(MissionError::BadGeometry {
+                field: MissionField::LookaheadHorizontal,
+                value: 0.0
+            })
         );
         let mut fast = ok;
         fast.waypoints[1].speed_mps = 9.0;
         assert_eq!(
             Mission::from_upload(&fast, 3.0),
-            Err(MissionError::BadSpeed)
+            Err(MissionError::BadSpeed {
+                index: 1,
+                value_mps: 9.0,
+                max_mps: 3.0
+            })
         );
     }
 
