@@ -12,6 +12,8 @@ pub mod plant;
 pub mod report;
 pub mod runner;
 pub mod scenario;
+pub mod scenario_check;
 pub mod sensors;
 pub mod session;
+pub mod survey;
 pub mod vehicle;

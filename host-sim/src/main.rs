@@ -1,11 +1,12 @@
 //! `host-sim`: runs scenarios against the autopilot firmware.
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
-use host_sim::report::{print_table, write_all};
+use host_sim::report::{prepare_out_dir, print_table, write_all};
 use host_sim::runner::{run_in_process, RunOptions};
 use host_sim::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(
@@ -92,8 +93,35 @@ enum Cmd {
     },
 }
 
-fn main() -> Result<()> {
-    match Cli::parse().cmd {
+fn main() -> ExitCode {
+    match run_cli(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and its causes on one line, each text once: a message that already quotes its
+/// cause (`scenario x.toml: <parser message>`) is not followed by the cause again.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
+
+fn run_cli(cli: Cli) -> Result<()> {
+    match cli.cmd {
         Cmd::Montecarlo {
             runs,
             seed,
@@ -109,12 +137,13 @@ fn main() -> Result<()> {
                 speed_mps > 0.0 && speed_mps <= 3.0,
                 "--speed-mps {speed_mps} is out of range (0, 3] (the gain schedule's span)"
             );
+            let base = Scenario::case_study()?;
+            prepare_out_dir(&out)?;
             let bar = ProgressBar::new(runs);
             bar.set_style(
                 ProgressStyle::with_template("montecarlo [{bar:40}] {pos}/{len} {elapsed}")
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
-            let base = Scenario::case_study()?;
             let report =
                 host_sim::montecarlo::run_many(&base, runs, seed, duration_s, speed_mps, &|| {
                     bar.inc(1)
@@ -132,7 +161,6 @@ fn main() -> Result<()> {
             for r in report.runs.iter().filter(|r| !r.converged) {
                 println!("  not converged: {r:?}");
             }
-            std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
             let path = out.join("montecarlo.json");
             std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
             println!("wrote {}", path.display());
@@ -155,6 +183,9 @@ fn main() -> Result<()> {
                 Some(p) => Scenario::load(&p)?,
                 None => Scenario::case_study()?,
             };
+            // Everything in the scenario is checked by now; the output directory next, so
+            // that nothing is simulated for a run whose results could not be written.
+            prepare_out_dir(&out)?;
             let bar = ProgressBar::new(1000);
             bar.set_style(
                 ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed}")
@@ -194,7 +225,6 @@ fn main() -> Result<()> {
                 "simulated {sim:.1} s in {wall:.3} s wall ({:.0}x real time)",
                 sim / wall.max(1e-9)
             );
-            std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
             let files = write_all(&out, &outp.samples, &outp.summary, &outp.waypoints_ned_m)?;
             if let Some(c) = outp.capture {
                 std::fs::write(out.join("link-up.bin"), &c.up)?;

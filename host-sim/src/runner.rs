@@ -7,14 +7,15 @@ use crate::link::{InProcessLink, Link};
 use crate::plant::{kinematics::wrap_angle, Plant, State};
 use crate::report::{mode_code, summarize, Sample, Summary};
 use crate::scenario::Scenario;
+use crate::scenario_check::{mission_message, tuning_refusal};
 use crate::sensors::{time_ms, SensorModel};
 use crate::session::{Capture, Session, SessionError};
 use crate::vehicle::load_vehicle;
-use anyhow::{bail, Context, Result};
-use firmware::guidance::LegFrame;
+use anyhow::{anyhow, bail, Context, Result};
+use firmware::guidance::{LegFrame, Mission};
 use firmware::link::FirmwareLink;
 use firmware::model::VehicleParams;
-use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
+use firmware::{Autopilot, DEFAULT_TUNING};
 use protocol::{Command, LinkCounters, Mode, ParamUpload, Telemetry, VehicleBound};
 use std::time::Duration;
 
@@ -71,13 +72,24 @@ pub fn vehicles(s: &Scenario) -> Result<(VehicleParams, VehicleParams)> {
 /// The firmware's link end as it would boot on a board, with the scenario's nominal vehicle.
 pub fn firmware_link(s: &Scenario) -> Result<FirmwareLink> {
     let (nominal, _) = vehicles(s)?;
-    let cfg = AutopilotConfig {
-        loop_period_s: s.period_s() as f32,
-        ..AutopilotConfig::default()
-    };
-    let ap = Autopilot::new(nominal, cfg, DEFAULT_TUNING)
-        .map_err(|e| anyhow::anyhow!("firmware rejected the vehicle or default tuning: {e:?}"))?;
+    let ap = Autopilot::new(nominal, s.autopilot_config(), DEFAULT_TUNING).map_err(|e| {
+        let why = tuning_refusal(&e, s, &s.vehicle_path());
+        anyhow!("firmware rejected the vehicle or the default tuning: {why}")
+    })?;
     Ok(FirmwareLink::new(ap))
+}
+
+/// A refused request, explained by the firmware's validator run on the same request on the
+/// host (`detail`); the wire reason alone when the host's copy accepts it (the vehicle's mode
+/// or configuration differs).
+fn refused(e: SessionError, what: &str, detail: impl FnOnce() -> Option<String>) -> anyhow::Error {
+    match e {
+        SessionError::Nack { seq, reason } => match detail() {
+            Some(d) => anyhow!("vehicle refused the {what} (request {seq}, {reason:?}): {d}"),
+            None => anyhow!("vehicle refused the {what} (request {seq}): {reason:?}"),
+        },
+        other => other.into(),
+    }
 }
 
 /// [`firmware_link`] behind the in-process byte pipes.
@@ -110,7 +122,7 @@ pub fn run<L: Link>(
     opts: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunOutput> {
-    let (_, truth) = vehicles(s)?;
+    let (nominal, truth) = vehicles(s)?;
     let i = &s.initial;
     let initial = State::from_arrays(
         [
@@ -145,9 +157,30 @@ pub fn run<L: Link>(
             protocol::HEARTBEAT
         );
     }
-    let tuning = s.tuning.unwrap_or(DEFAULT_TUNING);
-    session.require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))?;
-    session.require(|seq| VehicleBound::Mission(s.mission_upload(seq)))?;
+    let tuning = s.tuning();
+    let cfg = s.autopilot_config();
+    session
+        .require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))
+        .map_err(|e| {
+            refused(e, "tuning upload", || {
+                let why = Autopilot::new(nominal, cfg, tuning).err()?;
+                Some(tuning_refusal(&why, s, &s.vehicle_path()))
+            })
+        })?;
+    let mut upload = s
+        .mission_upload(0)
+        .map_err(|e| anyhow!(mission_message(s, &e)))?;
+    session
+        .require(|seq| {
+            upload.seq = seq;
+            VehicleBound::Mission(upload.clone())
+        })
+        .map_err(|e| {
+            refused(e, "mission upload", || {
+                let why = Mission::from_upload(&upload, cfg.max_speed_mps).err()?;
+                Some(mission_message(s, &why))
+            })
+        })?;
     session
         .command(Command::Arm)?
         .map_err(|r| anyhow::anyhow!("arm refused: {r:?}"))?;
@@ -184,9 +217,16 @@ pub fn run<L: Link>(
             match session.command(Command::SetSpeed(st.speed_mps as f32)) {
                 // Lost to an injected fault: retry on the next step.
                 Err(SessionError::Timeout { .. }) if tolerate => break,
-                r => {
-                    r?.map_err(|r| anyhow::anyhow!("speed command at {} s refused: {r:?}", st.t_s))?
-                }
+                r => r?.map_err(|reason| {
+                    let max = f64::from(cfg.max_speed_mps);
+                    let v = st.speed_mps;
+                    let why = if v > 0.0 && v <= max {
+                        String::new()
+                    } else {
+                        format!(": speed_profile[{next_speed}].speed_mps = {v} is out of range (0, {max}]")
+                    };
+                    anyhow!("vehicle refused the speed command at {} s ({reason:?}){why}", st.t_s)
+                })?,
             }
             next_speed += 1;
         }

@@ -1,10 +1,18 @@
-//! Scenario files (TOML): vehicle, plant form, way-points, speed profile, initial state,
-//! current, sensors, rates, duration and tuning.
+//! Scenario files (TOML): vehicle, plant form, way-points (or a survey pattern), speed
+//! profile, initial state, current, sensors, rates, duration and tuning.
+//!
+//! Loading checks every value before anything is simulated (`crate::scenario_check`): the
+//! mission and the tuning with the firmware's own validators (on the very upload the run
+//! sends), everything else with the host's checks. A refusal names the file, the field with
+//! its index, the value and the allowed range, e.g.
+//! `scenario missions/x.toml: mission.waypoints[3].speed_mps = 3.5 is out of range (0, 3]`.
 
 use crate::environment::CurrentConfig;
 use crate::plant::IntegratorConfig;
 use crate::sensors::SensorConfig;
 use crate::vehicle::{Mismatch, PlantForm};
+use firmware::guidance::{MissionError, MIN_WAYPOINTS};
+use firmware::{AutopilotConfig, DEFAULT_TUNING};
 use protocol::ControllerTuning;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -33,7 +41,8 @@ pub struct WaypointConfig {
     pub speed_mps: f64,
 }
 
-/// The mission uploaded at start.
+/// The mission uploaded at start: either `waypoints` or a `[mission.survey]` pattern (which
+/// the loader expands into `waypoints`), not both.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MissionConfig {
@@ -43,8 +52,12 @@ pub struct MissionConfig {
     pub lookahead_vertical_m: f64,
     /// Sphere-of-acceptance radius, m.
     pub acceptance_radius_m: f64,
-    /// Way-points.
+    /// Way-points (at most `protocol::MAX_WAYPOINTS`; never truncated).
+    #[serde(default)]
     pub waypoints: Vec<WaypointConfig>,
+    /// A survey pattern that expands to the way-points (`crate::survey`).
+    #[serde(default)]
+    pub survey: Option<crate::survey::SurveyConfig>,
 }
 
 /// A speed command at a given time (sent as `Command::SetSpeed`).
@@ -86,7 +99,8 @@ pub struct Scenario {
     pub initial: InitialState,
     /// Mission.
     pub mission: MissionConfig,
-    /// Speed commands over time.
+    /// Speed commands over time: times in [0, duration_s), strictly increasing; speeds in
+    /// (0, max] (a speed of 0, which the firmware reads as "clear the override", is refused).
     #[serde(default)]
     pub speed_profile: Vec<SpeedStep>,
     /// Ocean current.
@@ -129,17 +143,13 @@ pub enum ScenarioError {
         /// Cause.
         source: toml::de::Error,
     },
-    /// A value is out of range.
-    #[error("scenario {path}: `{field}` = {value} is out of range ({why})")]
-    Range {
+    /// A value is out of range or inconsistent (the message names field, value and range).
+    #[error("scenario {path}: {message}")]
+    Invalid {
         /// File.
         path: PathBuf,
-        /// Field.
-        field: &'static str,
-        /// Value.
-        value: f64,
-        /// Expected range.
-        why: &'static str,
+        /// What is wrong, e.g. `mission.waypoints[3].speed_mps = 3.5 is out of range (0, 3]`.
+        message: String,
     },
 }
 
@@ -179,33 +189,10 @@ impl Scenario {
             source,
         })?;
         s.base_dir = base_dir;
-        let range = |field, value: f64, ok: bool, why| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(ScenarioError::Range {
-                    path: path.to_path_buf(),
-                    field,
-                    value,
-                    why,
-                })
-            }
-        };
-        range(
-            "duration_s",
-            s.duration_s,
-            s.duration_s > 0.0 && s.duration_s <= 1e6,
-            "(0, 1e6]",
-        )?;
-        range(
-            "control_rate_hz",
-            s.control_rate_hz,
-            (2.0..=100.0).contains(&s.control_rate_hz),
-            "[2, 100]",
-        )?;
-        for st in &s.speed_profile {
-            range("speed_profile.t_s", st.t_s, st.t_s >= 0.0, ">= 0")?;
-        }
+        crate::scenario_check::prepare(&mut s).map_err(|message| ScenarioError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        })?;
         Ok(s)
     }
 
@@ -223,23 +210,46 @@ impl Scenario {
         1.0 / self.control_rate_hz
     }
 
-    /// The mission as a protocol upload with request number `seq`.
-    pub fn mission_upload(&self, seq: u32) -> protocol::MissionUpload {
-        let mut waypoints = heapless::Vec::new();
-        for w in self.mission.waypoints.iter().take(protocol::MAX_WAYPOINTS) {
-            let p = w.position_ned_m.map(|x| x as f32);
-            let _ = waypoints.push(protocol::Waypoint {
-                position_ned_m: p,
-                speed_mps: w.speed_mps as f32,
-            });
+    /// The firmware configuration the run boots the vehicle with (its loop period is the
+    /// scenario's control period).
+    pub fn autopilot_config(&self) -> AutopilotConfig {
+        AutopilotConfig {
+            loop_period_s: self.period_s() as f32,
+            ..AutopilotConfig::default()
         }
-        protocol::MissionUpload {
+    }
+
+    /// The tuning uploaded at start.
+    pub fn tuning(&self) -> ControllerTuning {
+        self.tuning.unwrap_or(DEFAULT_TUNING)
+    }
+
+    /// The mission as a protocol upload with request number `seq`; more way-points than one
+    /// upload holds is an error (never truncated).
+    pub fn mission_upload(&self, seq: u32) -> Result<protocol::MissionUpload, MissionError> {
+        let count = self.mission.waypoints.len();
+        let too_many = MissionError::WaypointCount {
+            count,
+            min: MIN_WAYPOINTS,
+            max: protocol::MAX_WAYPOINTS,
+        };
+        let mut waypoints = heapless::Vec::new();
+        for w in &self.mission.waypoints {
+            let p = w.position_ned_m.map(|x| x as f32);
+            waypoints
+                .push(protocol::Waypoint {
+                    position_ned_m: p,
+                    speed_mps: w.speed_mps as f32,
+                })
+                .map_err(|_| too_many)?;
+        }
+        Ok(protocol::MissionUpload {
             seq,
             lookahead_horizontal_m: self.mission.lookahead_horizontal_m as f32,
             lookahead_vertical_m: self.mission.lookahead_vertical_m as f32,
             acceptance_radius_m: self.mission.acceptance_radius_m as f32,
             waypoints,
-        }
+        })
     }
 
     /// The speed steps as (t, u_d) pairs for the summary, starting with the first leg speed.

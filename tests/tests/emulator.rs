@@ -223,7 +223,7 @@ fn stalled_link_puts_the_board_into_failsafe_in_board_time() {
         })
         .unwrap();
     session
-        .require(|seq| VehicleBound::Mission(s.mission_upload(seq)))
+        .require(|seq| VehicleBound::Mission(s.mission_upload(seq).unwrap()))
         .unwrap();
     session.command(Cmd::Arm).unwrap().unwrap();
     session.command(Cmd::Start).unwrap().unwrap();

@@ -116,6 +116,9 @@ pub fn rk4_step(state: &State, h: f64, mut f: impl FnMut(usize, &State) -> State
     }
 }
 
+/// Most RK4 sub-steps per control period.
+pub const MAX_SUBSTEPS: u32 = 1000;
+
 /// Integrator settings (serde; scenario files may embed it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -207,7 +210,7 @@ impl Plant {
         mut current: OceanCurrent,
         initial: State,
     ) -> Result<Self, PlantError> {
-        if !(1..=1000).contains(&integrator.substeps) {
+        if !(1..=MAX_SUBSTEPS).contains(&integrator.substeps) {
             return Err(PlantError::Substeps(integrator.substeps));
         }
         if !initial.is_finite() {

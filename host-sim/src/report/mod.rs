@@ -54,3 +54,43 @@ pub fn write_all(
     written.extend(plots::write_plots(dir, samples, waypoints_ned_m)?);
     Ok(written)
 }
+
+/// Name of the probe file [`prepare_out_dir`] writes and removes.
+pub const WRITE_PROBE: &str = ".host-sim-write-probe";
+
+/// An output directory that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum OutDirError {
+    /// The directory could not be created (e.g. a parent is a file).
+    #[error("--out {}: cannot create the directory: {cause}", path.display())]
+    Create {
+        /// The directory.
+        path: PathBuf,
+        /// The I/O error.
+        cause: std::io::Error,
+    },
+    /// A file could not be written in it (or removed again).
+    #[error("--out {}: the directory is not writable: {cause}", path.display())]
+    NotWritable {
+        /// The directory.
+        path: PathBuf,
+        /// The I/O error.
+        cause: std::io::Error,
+    },
+}
+
+/// Creates `dir` (and its parents) and checks it is writable by writing and removing
+/// [`WRITE_PROBE`]: run before a simulation, so a bad `--out` fails before the work.
+pub fn prepare_out_dir(dir: &Path) -> Result<(), OutDirError> {
+    fs::create_dir_all(dir).map_err(|cause| OutDirError::Create {
+        path: dir.to_path_buf(),
+        cause,
+    })?;
+    let probe = dir.join(WRITE_PROBE);
+    fs::write(&probe, b"probe")
+        .and_then(|()| fs::remove_file(&probe))
+        .map_err(|cause| OutDirError::NotWritable {
+            path: dir.to_path_buf(),
+            cause,
+        })
+}
