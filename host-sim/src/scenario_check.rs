@@ -21,7 +21,7 @@ use crate::scenario::Scenario;
 use crate::sensors::{SensorError, SensorModel};
 use crate::survey::SurveyLimits;
 use crate::vehicle::load_vehicle;
-use firmware::gains::validate_tuning;
+use firmware::gains::{validate_tuning, SynthesisError};
 use firmware::guidance::{Mission, MissionError};
 use firmware::{Autopilot, AutopilotError};
 
@@ -70,6 +70,15 @@ fn range(field: &str, value: f64, ok: bool, why: &str) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!("{field} = {value} is out of range {why}"))
+    }
+}
+
+/// `expected` in parentheses unless it is an interval already (`[0, 1]`).
+fn bracketed(expected: &str) -> String {
+    if expected.starts_with(['[', '(']) {
+        expected.to_string()
+    } else {
+        format!("({expected})")
     }
 }
 
@@ -167,14 +176,20 @@ fn check_environment(s: &Scenario) -> Result<(), String> {
             field,
             value,
             expected,
-        } => format!("current.{field} = {value} is out of range ({expected})"),
+        } => format!(
+            "current.{field} = {value} is out of range {}",
+            bracketed(expected)
+        ),
     })?;
     SensorModel::new(&s.sensors).map_err(|e| match e {
         SensorError::OutOfRange {
             field,
             value,
             expected,
-        } => format!("sensors.{field} = {value} is out of range ({expected})"),
+        } => format!(
+            "sensors.{field} = {value} is out of range {}",
+            bracketed(expected)
+        ),
     })?;
     for (k, [t0, t1]) in s.faults.outages_s.iter().copied().enumerate() {
         if !(t0.is_finite() && t1.is_finite() && t0 >= 0.0 && t1 > t0) {
@@ -188,7 +203,10 @@ fn check_environment(s: &Scenario) -> Result<(), String> {
             field,
             value,
             expected,
-        } => format!("faults.{field} = {value} is out of range ({expected})"),
+        } => format!(
+            "faults.{field} = {value} is out of range {}",
+            bracketed(expected)
+        ),
     })?;
     for (name, v) in [("damping", s.mismatch.damping), ("fin", s.mismatch.fin)] {
         range(&format!("mismatch.{name}"), v, v > 0.0, "(0, inf)")?;
@@ -211,12 +229,31 @@ fn check_vehicle(s: &Scenario) -> Result<(), String> {
 pub fn tuning_refusal(e: &AutopilotError, s: &Scenario, vehicle: &std::path::Path) -> String {
     match e {
         AutopilotError::Tuning(t) => format!("tuning.{t}"),
-        AutopilotError::Synthesis(x) => format!(
-            "tuning: gain synthesis for vehicle file {} failed: {x} (poles {:?} and {:?})",
-            vehicle.display(),
-            s.tuning().surge_pitch_poles,
-            s.tuning().yaw_poles
-        ),
+        AutopilotError::Synthesis(x) => {
+            let t = s.tuning();
+            let v = vehicle.display();
+            let poles = match x {
+                SynthesisError::UnstablePole(n) | SynthesisError::RepeatedPole(n) => Some(*n),
+                _ => None,
+            };
+            match poles {
+                Some(n @ "yaw_poles") => {
+                    format!(
+                        "tuning.{n} = {:?}: gain synthesis failed for vehicle file {v}: {x}",
+                        t.yaw_poles
+                    )
+                }
+                Some(n) => format!(
+                    "tuning.{n} = {:?}: gain synthesis failed for vehicle file {v}: {x}",
+                    t.surge_pitch_poles
+                ),
+                None => format!(
+                    "tuning: gain synthesis failed for vehicle file {v}: {x} (surge_pitch_poles = \
+                     {:?}, yaw_poles = {:?})",
+                    t.surge_pitch_poles, t.yaw_poles
+                ),
+            }
+        }
         AutopilotError::Vehicle(v) => format!("vehicle file {}: {v:?}", vehicle.display()),
     }
 }
