@@ -90,10 +90,15 @@ fn default_knot_interval() -> f64 {
 #[non_exhaustive]
 pub enum CurrentError {
     /// The named field is NaN, infinite or outside its documented range.
-    #[error("current parameter `{field}` = {value} is out of range ({expected})")]
+    #[error(
+        "current parameter `{field}{}` = {value} is out of range ({expected})",
+        index_suffix(*index)
+    )]
     OutOfRange {
         /// Field name, e.g. `variation.period_s`.
         field: &'static str,
+        /// Index into an array field (north 0, east 1, down 2).
+        index: Option<usize>,
         /// Its value.
         value: f64,
         /// The documented range.
@@ -155,8 +160,23 @@ pub struct OceanCurrent {
     gm: Option<GaussMarkov>,
 }
 
+/// `[i]` for an array element, nothing for a scalar.
+pub fn index_suffix(index: Option<usize>) -> String {
+    index.map_or_else(String::new, |i| format!("[{i}]"))
+}
+
 fn check(
     field: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), CurrentError> {
+    check_at(field, None, value, ok, expected)
+}
+
+fn check_at(
+    field: &'static str,
+    index: Option<usize>,
     value: f64,
     ok: bool,
     expected: &'static str,
@@ -166,6 +186,7 @@ fn check(
     } else {
         Err(CurrentError::OutOfRange {
             field,
+            index,
             value,
             expected,
         })
@@ -175,15 +196,9 @@ fn check(
 impl OceanCurrent {
     /// Validates `config` and builds the current (seeding the Gauss-Markov RNG).
     pub fn new(config: &CurrentConfig) -> Result<Self, CurrentError> {
-        for (field, v) in [
-            "velocity_ned_mps.n",
-            "velocity_ned_mps.e",
-            "velocity_ned_mps.d",
-        ]
-        .into_iter()
-        .zip(config.velocity_ned_mps)
-        {
-            check(field, v, v.abs() <= 10.0, "finite, |v| <= 10 m/s")?;
+        for (k, v) in config.velocity_ned_mps.into_iter().enumerate() {
+            let ok = v.abs() <= 10.0;
+            check_at("velocity_ned_mps", Some(k), v, ok, "finite, |v| <= 10 m/s")?;
         }
         let mean = Vector3::from(config.velocity_ned_mps);
         let gm = match config.variation {
@@ -193,9 +208,10 @@ impl OceanCurrent {
                 period_s,
                 phase_rad,
             } => {
-                for v in amplitude_ned_mps {
-                    check(
+                for (k, v) in amplitude_ned_mps.into_iter().enumerate() {
+                    check_at(
                         "variation.amplitude_ned_mps",
+                        Some(k),
                         v,
                         v.abs() <= 10.0,
                         "|a| <= 10 m/s",
@@ -211,9 +227,10 @@ impl OceanCurrent {
                 knot_interval_s,
                 seed,
             } => {
-                for v in sigma_ned_mps {
-                    check(
+                for (k, v) in sigma_ned_mps.into_iter().enumerate() {
+                    check_at(
                         "variation.sigma_ned_mps",
+                        Some(k),
                         v,
                         (0.0..=10.0).contains(&v),
                         "0..=10 m/s",

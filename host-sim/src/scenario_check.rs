@@ -15,7 +15,7 @@
 //! Every message names the field with its index, the value and the allowed range; the loader
 //! prefixes the file.
 
-use crate::environment::{CurrentError, OceanCurrent};
+use crate::environment::{index_suffix, CurrentError, OceanCurrent};
 use crate::faults::FaultError;
 use crate::scenario::Scenario;
 use crate::sensors::{SensorError, SensorModel};
@@ -174,20 +174,24 @@ fn check_environment(s: &Scenario) -> Result<(), String> {
     OceanCurrent::new(&s.current).map_err(|e| match e {
         CurrentError::OutOfRange {
             field,
+            index,
             value,
             expected,
         } => format!(
-            "current.{field} = {value} is out of range {}",
+            "current.{field}{} = {value} is out of range {}",
+            index_suffix(index),
             bracketed(expected)
         ),
     })?;
     SensorModel::new(&s.sensors).map_err(|e| match e {
         SensorError::OutOfRange {
             field,
+            index,
             value,
             expected,
         } => format!(
-            "sensors.{field} = {value} is out of range {}",
+            "sensors.{field}{} = {value} is out of range {}",
+            index_suffix(index),
             bracketed(expected)
         ),
     })?;

@@ -91,10 +91,15 @@ impl Default for SensorConfig {
 #[non_exhaustive]
 pub enum SensorError {
     /// The named field is NaN, infinite or outside its range.
-    #[error("sensor parameter `{field}` = {value} is out of range ({expected})")]
+    #[error(
+        "sensor parameter `{field}{}` = {value} is out of range ({expected})",
+        crate::environment::index_suffix(*index)
+    )]
     OutOfRange {
         /// Dotted field name, e.g. `position.noise_std`.
         field: &'static str,
+        /// Axis index into the field's array (`None` for a scalar).
+        index: Option<usize>,
         /// Its value.
         value: f64,
         /// The documented range.
@@ -123,27 +128,29 @@ impl SensorModel {
     pub fn new(config: &SensorConfig) -> Result<Self, SensorError> {
         let channels = config.channels();
         for (name, ch) in CHANNELS.iter().zip(&channels) {
-            let err = |field: &'static str, value: f64, expected: &'static str| {
+            let err = |field: &'static str, index, value: f64, expected: &'static str| {
                 Err(SensorError::OutOfRange {
                     field,
+                    index,
                     value,
                     expected,
                 })
             };
             // `&'static` field names per channel for the error.
             let (noise_name, bias_name, lat_name) = field_names(name);
-            for v in ch.noise_std {
+            for (k, v) in ch.noise_std.into_iter().enumerate() {
                 if !(v.is_finite() && v >= 0.0) {
-                    return err(noise_name, v, "finite, >= 0");
+                    return err(noise_name, Some(k), v, "finite, >= 0");
                 }
             }
-            for v in ch.bias {
+            for (k, v) in ch.bias.into_iter().enumerate() {
                 if !v.is_finite() {
-                    return err(bias_name, v, "finite");
+                    return err(bias_name, Some(k), v, "finite");
                 }
             }
             if ch.latency_periods > MAX_LATENCY_PERIODS {
-                return err(lat_name, f64::from(ch.latency_periods), "0..=1000");
+                let lat = f64::from(ch.latency_periods);
+                return err(lat_name, None, lat, "0..=1000");
             }
         }
         let rng = |stream: u64| {

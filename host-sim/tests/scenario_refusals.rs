@@ -332,12 +332,12 @@ fn host_only_sections() {
     expect(
         tail,
         "integral_los_gain = 0.0\n[current]\nvelocity_ned_mps = [0.0, 11.0, 0.0]\n",
-        "current.velocity_ned_mps.e = 11 is out of range (finite, |v| <= 10 m/s)",
+        "current.velocity_ned_mps[1] = 11 is out of range (finite, |v| <= 10 m/s)",
     );
     expect(
         tail,
         "integral_los_gain = 0.0\n[sensors]\nposition = { noise_std = [0.5, -0.1, 0.1] }\n",
-        "sensors.position.noise_std = -0.1 is out of range (finite, >= 0)",
+        "sensors.position.noise_std[1] = -0.1 is out of range (finite, >= 0)",
     );
     expect(
         tail,
