@@ -37,7 +37,8 @@ pub struct InitialState {
 pub struct WaypointConfig {
     /// Position (north, east, down), m.
     pub position_ned_m: [f64; 3],
-    /// Speed on the leg ending here, m/s.
+    /// Speed on the leg ending here, m/s, (0, max]. The first way-point ends no leg: its
+    /// speed is only checked finite (as the firmware does) and is not used.
     pub speed_mps: f64,
 }
 
