@@ -10,13 +10,15 @@ use crate::report::{
     mode_code, summarize, ActuatorLimits, PlannedPath, RunContext, Sample, Summary,
 };
 use crate::scenario::Scenario;
+use crate::scenario_check::{mission_message, tuning_refusal};
 use crate::sensors::{time_ms, SensorModel};
 use crate::session::{Capture, Session, SessionError};
-use anyhow::{bail, Context, Result};
-use firmware::guidance::LegFrame;
+use anyhow::{anyhow, bail, Context, Result};
+use firmware::guidance::mission_check::check_waypoints;
+use firmware::guidance::{LegFrame, Mission};
 use firmware::link::FirmwareLink;
 use firmware::model::VehicleParams;
-use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
+use firmware::{Autopilot, DEFAULT_TUNING};
 use protocol::{
     Command, LinkCounters, MissionPage, MissionUpload, Mode, NackReason, ParamUpload, Telemetry,
     VehicleBound,
@@ -79,13 +81,24 @@ pub fn vehicles(s: &Scenario) -> Result<(VehicleParams, VehicleParams)> {
 /// The firmware's link end as it would boot on a board, with the scenario's nominal vehicle.
 pub fn firmware_link(s: &Scenario) -> Result<FirmwareLink> {
     let (nominal, _) = vehicles(s)?;
-    let cfg = AutopilotConfig {
-        loop_period_s: s.period_s() as f32,
-        ..AutopilotConfig::default()
-    };
-    let ap = Autopilot::new(nominal, cfg, DEFAULT_TUNING)
-        .map_err(|e| anyhow::anyhow!("firmware rejected the vehicle or default tuning: {e:?}"))?;
+    let ap = Autopilot::new(nominal, s.autopilot_config(), DEFAULT_TUNING).map_err(|e| {
+        let why = tuning_refusal(&e, s, &s.vehicle_path());
+        anyhow!("firmware rejected the vehicle or the default tuning: {why}")
+    })?;
     Ok(FirmwareLink::new(ap))
+}
+
+/// A refused request, explained by the firmware's validator run on the same request on the
+/// host (`detail`); the wire reason alone when the host's copy accepts it (the vehicle's mode
+/// or configuration differs).
+fn refused(e: SessionError, what: &str, detail: impl FnOnce() -> Option<String>) -> anyhow::Error {
+    match e {
+        SessionError::Nack { seq, reason } => match detail() {
+            Some(d) => anyhow!("vehicle refused the {what} (request {seq}, {reason:?}): {d}"),
+            None => anyhow!("vehicle refused the {what} (request {seq}): {reason:?}"),
+        },
+        other => other.into(),
+    }
 }
 
 /// [`firmware_link`] behind the in-process byte pipes.
@@ -118,7 +131,7 @@ pub fn run<L: Link>(
     opts: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunOutput> {
-    let (_, truth) = vehicles(s)?;
+    let (nominal, truth) = vehicles(s)?;
     let i = &s.initial;
     let initial = State::from_arrays(
         [
@@ -153,8 +166,16 @@ pub fn run<L: Link>(
             protocol::HEARTBEAT
         );
     }
-    let tuning = s.tuning.unwrap_or(DEFAULT_TUNING);
-    session.require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))?;
+    let tuning = s.tuning();
+    let cfg = s.autopilot_config();
+    session
+        .require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))
+        .map_err(|e| {
+            refused(e, "tuning upload", || {
+                let why = Autopilot::new(nominal, cfg, tuning).err()?;
+                Some(tuning_refusal(&why, s, &s.vehicle_path()))
+            })
+        })?;
     let mut mission = s.mission_stream();
     let Some(upload) = mission.upload(0) else {
         bail!(
@@ -164,10 +185,17 @@ pub fn run<L: Link>(
             u32::MAX
         );
     };
-    session.require(|seq| VehicleBound::Mission(with_seq(upload, seq)))?;
+    session
+        .require(|seq| VehicleBound::Mission(with_seq(upload.clone(), seq)))
+        .map_err(|e| {
+            refused(e, "mission upload", || {
+                let why = Mission::from_upload(&upload, cfg.max_speed_mps).err()?;
+                Some(mission_message(s, &why))
+            })
+        })?;
     mission.upload_acked();
     // Fill the window before the start (leg 0), so a long mission starts with 32 way-points.
-    while send_page(&mut session, &mut mission, 0, false)? {}
+    while send_page(&mut session, &mut mission, 0, false, s)? {}
     session
         .command(Command::Arm)?
         .map_err(|r| anyhow::anyhow!("arm refused: {r:?}"))?;
@@ -201,7 +229,7 @@ pub fn run<L: Link>(
             let leg = last_tel
                 .as_ref()
                 .map_or(0, |t: &Telemetry| t.active_leg as usize);
-            send_page(&mut session, &mut mission, leg, tolerate)?;
+            send_page(&mut session, &mut mission, leg, tolerate, s)?;
         }
         while let Some(st) = speed_steps.get(next_speed) {
             if st.t_s > t + 1e-9 {
@@ -210,9 +238,16 @@ pub fn run<L: Link>(
             match session.command(Command::SetSpeed(st.speed_mps as f32)) {
                 // Lost to an injected fault: retry on the next step.
                 Err(SessionError::Timeout { .. }) if tolerate => break,
-                r => {
-                    r?.map_err(|r| anyhow::anyhow!("speed command at {} s refused: {r:?}", st.t_s))?
-                }
+                r => r?.map_err(|reason| {
+                    let max = f64::from(cfg.max_speed_mps);
+                    let v = st.speed_mps;
+                    let why = if v > 0.0 && v <= max {
+                        String::new()
+                    } else {
+                        format!(": speed_profile[{next_speed}].speed_mps = {v} is out of range (0, {max}]")
+                    };
+                    anyhow!("vehicle refused the speed command at {} s ({reason:?}){why}", st.t_s)
+                })?,
             }
             next_speed += 1;
         }
@@ -306,6 +341,7 @@ fn send_page<L: Link>(
     mission: &mut MissionStream,
     active_leg: usize,
     tolerate: bool,
+    s: &Scenario,
 ) -> Result<bool> {
     let Some(page) = mission.next_page(active_leg, 0) else {
         return Ok(false);
@@ -323,11 +359,29 @@ fn send_page<L: Link>(
             Ok(true)
         }
         Ok(Err(NackReason::WindowFull)) => Ok(false),
-        Ok(Err(reason)) => bail!(
-            "vehicle refused mission way-points {}..{}: {reason:?}",
-            page.first_index,
-            page.first_index as usize + page.waypoints.len()
-        ),
+        Ok(Err(reason)) => {
+            // Explained by the firmware's own page check, where it finds the fault.
+            let first = page.first_index as usize;
+            let all = s.mission_waypoints();
+            let max_speed = s.autopilot_config().max_speed_mps;
+            let what = format!(
+                "mission page (way-points {first}..{})",
+                first + page.waypoints.len()
+            );
+            let why = check_waypoints(
+                all.get(first.wrapping_sub(1)),
+                first,
+                &page.waypoints,
+                max_speed,
+            );
+            Err(match why {
+                Err(e) => anyhow!(
+                    "vehicle refused the {what} ({reason:?}): {}",
+                    mission_message(s, &e)
+                ),
+                Ok(()) => anyhow!("vehicle refused the {what}: {reason:?}"),
+            })
+        }
         Err(SessionError::Timeout { .. }) if tolerate => Ok(false),
         Err(e) => Err(e.into()),
     }

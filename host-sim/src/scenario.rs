@@ -1,10 +1,17 @@
-//! Scenario files (TOML): vehicle, plant form, way-points, speed profile, initial state,
-//! current, sensors, rates, duration and tuning.
+//! Scenario files (TOML): vehicle, plant form, way-points (or a survey pattern), speed
+//! profile, initial state, current, sensors, rates, duration and tuning.
+//!
+//! Loading checks every value before anything is simulated (`crate::scenario_check`): the
+//! mission and the tuning with the firmware's own validators (on the very upload the run
+//! sends), everything else with the host's checks. A refusal names the file, the field with
+//! its index, the value and the allowed range, e.g.
+//! `scenario missions/x.toml: mission.waypoints[3].speed_mps = 3.5 is out of range (0, 3]`.
 
 use crate::environment::CurrentConfig;
 use crate::plant::IntegratorConfig;
 use crate::sensors::SensorConfig;
 use crate::vehicle::{Mismatch, PlantForm};
+use firmware::{AutopilotConfig, DEFAULT_TUNING};
 use protocol::ControllerTuning;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -29,11 +36,13 @@ pub struct InitialState {
 pub struct WaypointConfig {
     /// Position (north, east, down), m.
     pub position_ned_m: [f64; 3],
-    /// Speed on the leg ending here, m/s.
+    /// Speed on the leg ending here, m/s, (0, max]. The first way-point ends no leg: its
+    /// speed is only checked finite (as the firmware does) and is not used.
     pub speed_mps: f64,
 }
 
-/// The mission uploaded at start.
+/// The mission uploaded at start: either `waypoints` or a `[mission.survey]` pattern (which
+/// the loader expands into `waypoints`), not both.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MissionConfig {
@@ -43,8 +52,12 @@ pub struct MissionConfig {
     pub lookahead_vertical_m: f64,
     /// Sphere-of-acceptance radius, m.
     pub acceptance_radius_m: f64,
-    /// Way-points.
+    /// Way-points (any number: streamed to the vehicle in pages; never truncated).
+    #[serde(default)]
     pub waypoints: Vec<WaypointConfig>,
+    /// A survey pattern that expands to the way-points (`crate::survey`).
+    #[serde(default)]
+    pub survey: Option<crate::survey::SurveyConfig>,
 }
 
 /// A speed command at a given time (sent as `Command::SetSpeed`).
@@ -86,7 +99,8 @@ pub struct Scenario {
     pub initial: InitialState,
     /// Mission.
     pub mission: MissionConfig,
-    /// Speed commands over time.
+    /// Speed commands over time: times in [0, duration_s), strictly increasing; speeds in
+    /// (0, max] (a speed of 0, which the firmware reads as "clear the override", is refused).
     #[serde(default)]
     pub speed_profile: Vec<SpeedStep>,
     /// Ocean current.
@@ -138,17 +152,13 @@ pub enum ScenarioError {
         /// Cause.
         source: toml::de::Error,
     },
-    /// A value is out of range.
-    #[error("scenario {path}: `{field}` = {value} is out of range ({why})")]
-    Range {
+    /// A value is out of range or inconsistent (the message names field, value and range).
+    #[error("scenario {path}: {message}")]
+    Invalid {
         /// File.
         path: PathBuf,
-        /// Field.
-        field: &'static str,
-        /// Value.
-        value: f64,
-        /// Expected range.
-        why: &'static str,
+        /// What is wrong, e.g. `mission.waypoints[3].speed_mps = 3.5 is out of range (0, 3]`.
+        message: String,
     },
 }
 
@@ -187,13 +197,12 @@ impl Scenario {
     /// source tree (a relative path given to it later resolves against the current
     /// directory).
     pub fn case_study() -> Result<Self, ScenarioError> {
-        let mut s = Self::parse(
+        Self::parse_as(
             CASE_STUDY_TOML,
             Path::new("hugin-case-study.toml (embedded)"),
             PathBuf::new(),
-        )?;
-        s.embedded = true;
-        Ok(s)
+            true,
+        )
     }
 
     /// The firmware's nominal vehicle: the embedded file for the embedded case study's own
@@ -212,38 +221,27 @@ impl Scenario {
 
     /// Parses scenario text; `path` names it in errors, `base_dir` resolves relative paths.
     pub fn parse(text: &str, path: &Path, base_dir: PathBuf) -> Result<Self, ScenarioError> {
+        Self::parse_as(text, path, base_dir, false)
+    }
+
+    /// [`Scenario::parse`], `embedded` telling whether the text is a copy built into the
+    /// binary (its vehicle is then the embedded one, [`Scenario::nominal_vehicle`]).
+    fn parse_as(
+        text: &str,
+        path: &Path,
+        base_dir: PathBuf,
+        embedded: bool,
+    ) -> Result<Self, ScenarioError> {
         let mut s: Scenario = toml::from_str(text).map_err(|source| ScenarioError::Parse {
             path: path.to_path_buf(),
             source,
         })?;
         s.base_dir = base_dir;
-        let range = |field, value: f64, ok: bool, why| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(ScenarioError::Range {
-                    path: path.to_path_buf(),
-                    field,
-                    value,
-                    why,
-                })
-            }
-        };
-        range(
-            "duration_s",
-            s.duration_s,
-            s.duration_s > 0.0 && s.duration_s <= 1e6,
-            "(0, 1e6]",
-        )?;
-        range(
-            "control_rate_hz",
-            s.control_rate_hz,
-            (2.0..=100.0).contains(&s.control_rate_hz),
-            "[2, 100]",
-        )?;
-        for st in &s.speed_profile {
-            range("speed_profile.t_s", st.t_s, st.t_s >= 0.0, ">= 0")?;
-        }
+        s.embedded = embedded;
+        crate::scenario_check::prepare(&mut s).map_err(|message| ScenarioError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        })?;
         Ok(s)
     }
 
@@ -283,6 +281,20 @@ impl Scenario {
                 acceptance_radius_m: self.mission.acceptance_radius_m as f32,
             },
         )
+    }
+
+    /// The firmware configuration the run boots the vehicle with (its loop period is the
+    /// scenario's control period).
+    pub fn autopilot_config(&self) -> AutopilotConfig {
+        AutopilotConfig {
+            loop_period_s: self.period_s() as f32,
+            ..AutopilotConfig::default()
+        }
+    }
+
+    /// The tuning uploaded at start.
+    pub fn tuning(&self) -> ControllerTuning {
+        self.tuning.unwrap_or(DEFAULT_TUNING)
     }
 
     /// The speed steps as (t, u_d) pairs for the summary, starting with the first leg speed.

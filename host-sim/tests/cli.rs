@@ -88,7 +88,8 @@ fn an_error_prints_each_cause_once_and_no_backtrace() {
         &o,
         "error: cannot read scenario missing.toml: No such file or directory (os error 2)\n",
     );
-    // A context over an error that already quotes its own cause: two lines, not three.
+    // A missing vehicle file is found while the scenario loads: one line naming both files
+    // (error_report's "caused by" lines are unit-tested in src/cli.rs).
     let scenario = host_sim::scenario::CASE_STUDY_TOML.replace(
         "vehicle = \"../vehicles/hugin-1000.toml\"",
         "vehicle = \"nope.toml\"",
@@ -97,8 +98,8 @@ fn an_error_prints_each_cause_once_and_no_backtrace() {
     let o = host_sim(&dir, &["run", "s.toml"]);
     assert_error(
         &o,
-        "error: vehicle of scenario hugin-case-study\n  caused by: cannot read vehicle file \
-         nope.toml: No such file or directory (os error 2)\n",
+        "error: scenario s.toml: cannot read vehicle file nope.toml: No such file or directory \
+         (os error 2)\n",
     );
 }
 

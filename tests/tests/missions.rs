@@ -196,11 +196,7 @@ fn line_errors(
     let c = (q[1] - p[1]).atan2(q[0] - p[0]);
     let approach = wrap(c - azimuth(&wps[leg - 1], &wps[leg])).signum();
     let mut worst = (0.0f64, 0.0f64);
-    for x in out
-        .samples
-        .iter()
-        .filter(|x| x.active_leg as usize == leg)
-    {
+    for x in out.samples.iter().filter(|x| x.active_leg as usize == leg) {
         let along = (x.north_m - p[0]) * c.cos() + (x.east_m - p[1]) * c.sin();
         let y = (x.north_m - p[0]) * -c.sin() + (x.east_m - p[1]) * c.cos();
         if (from_m..to_m).contains(&along) {

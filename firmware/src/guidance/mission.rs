@@ -14,8 +14,9 @@
 //!    this rule a vehicle that misses the sphere would circle back to it).
 
 use super::leg::LegFrame;
+use super::mission_check::check_waypoints;
 use super::window::WaypointWindow;
-use protocol::{MissionPage, MissionUpload, NackReason, Waypoint};
+use protocol::{MissionPage, MissionUpload, Waypoint};
 
 /// Guidance geometry of a mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,49 +29,7 @@ pub struct MissionGeometry {
     pub acceptance_radius_m: f32,
 }
 
-/// Why a mission was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MissionError {
-    /// A value is NaN or infinite.
-    NonFinite,
-    /// Fewer than 2 way-points in the mission or its first message, more than announced, or
-    /// an empty page.
-    WaypointCount,
-    /// Two consecutive way-points coincide.
-    ZeroLengthLeg,
-    /// A look-ahead or acceptance radius is not positive.
-    BadGeometry,
-    /// A leg speed is outside (0, max].
-    BadSpeed,
-    /// A page does not continue the way-points received so far.
-    PageOutOfOrder {
-        /// The page's first index.
-        first_index: u32,
-        /// The index it must have: the number of way-points received.
-        expected: usize,
-    },
-    /// The window has no room for the page yet.
-    WindowFull {
-        /// Way-points in the page.
-        needed: usize,
-        /// Free places in the window.
-        free: usize,
-    },
-}
-
-impl From<MissionError> for NackReason {
-    fn from(e: MissionError) -> Self {
-        match e {
-            MissionError::NonFinite => NackReason::NonFinite,
-            MissionError::WaypointCount => NackReason::WaypointCount,
-            MissionError::ZeroLengthLeg => NackReason::ZeroLengthLeg,
-            MissionError::BadGeometry => NackReason::BadGeometry,
-            MissionError::BadSpeed => NackReason::BadSpeed,
-            MissionError::PageOutOfOrder { .. } => NackReason::PageOutOfOrder,
-            MissionError::WindowFull { .. } => NackReason::WindowFull,
-        }
-    }
-}
+pub use super::mission_check::{MissionError, MissionField, MIN_WAYPOINTS};
 
 /// Result of a switching check.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -109,49 +68,25 @@ pub struct Mission {
 const GROWING_STEPS: u8 = 5;
 const GROWING_RANGE_FACTOR: f32 = 3.0;
 
-fn finite3(p: &[f32; 3]) -> bool {
-    p.iter().all(|x| x.is_finite())
-}
-
 fn distance(a: &[f32; 3], b: &[f32; 3]) -> f32 {
     let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     crate::math::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 }
 
 impl Mission {
-    /// Validates an upload; `max_speed_mps` is the vehicle's top speed.
+    /// Validates an upload (`mission_check`); `max_speed_mps` is the vehicle's top speed.
     pub fn from_upload(m: &MissionUpload, max_speed_mps: f32) -> Result<Self, MissionError> {
         let geometry = MissionGeometry {
             lookahead_horizontal_m: m.lookahead_horizontal_m,
             lookahead_vertical_m: m.lookahead_vertical_m,
             acceptance_radius_m: m.acceptance_radius_m,
         };
-        let g = [
-            m.lookahead_horizontal_m,
-            m.lookahead_vertical_m,
-            m.acceptance_radius_m,
-        ];
-        if !g.iter().all(|x| x.is_finite()) {
-            return Err(MissionError::NonFinite);
-        }
-        if !g.iter().all(|x| *x > 0.0) {
-            return Err(MissionError::BadGeometry);
-        }
-        let total = usize::try_from(m.total_waypoints).map_err(|_| MissionError::WaypointCount)?;
-        if m.waypoints.len() < 2 || total < m.waypoints.len() {
-            return Err(MissionError::WaypointCount);
-        }
-        check_waypoints(None, &m.waypoints, true, max_speed_mps)?;
-        let (Some(a), Some(b)) = (m.waypoints.first(), m.waypoints.get(1)) else {
-            return Err(MissionError::WaypointCount);
-        };
-        let frame =
-            LegFrame::new(a.position_ned_m, b.position_ned_m).ok_or(MissionError::ZeroLengthLeg)?;
+        let frame = super::mission_check::check_upload(m, max_speed_mps)?;
+        let total = usize::try_from(m.total_waypoints).unwrap_or(usize::MAX);
         let mut waypoints = WaypointWindow::new();
         for w in m.waypoints.iter() {
-            if !waypoints.push(*w) {
-                return Err(MissionError::WaypointCount);
-            }
+            // A first page (<= 16) always fits the empty window (32).
+            let _ = waypoints.push(*w);
         }
         Ok(Self {
             waypoints,
@@ -192,8 +127,14 @@ impl Mission {
                 Err(out_of_order)
             };
         }
-        if n == 0 || received + n > self.total {
-            return Err(MissionError::WaypointCount);
+        if n == 0 {
+            return Err(MissionError::WaypointCount { count: 0, min: 1 });
+        }
+        if received + n > self.total {
+            return Err(MissionError::MoreThanAnnounced {
+                count: received + n,
+                total: self.total,
+            });
         }
         if n > self.waypoints.free() {
             return Err(MissionError::WindowFull {
@@ -201,7 +142,7 @@ impl Mission {
                 free: self.waypoints.free(),
             });
         }
-        check_waypoints(self.waypoints.last(), &p.waypoints, false, max_speed_mps)?;
+        check_waypoints(self.waypoints.last(), first, &p.waypoints, max_speed_mps)?;
         for w in p.waypoints.iter() {
             // Room was checked above.
             let _ = self.waypoints.push(*w);
@@ -312,38 +253,6 @@ impl Mission {
     }
 }
 
-/// Checks way-points `ws` that follow `previous` (the last one already held, if any): finite
-/// values, leg speeds in (0, max] (not for the mission's first way-point, which ends no leg:
-/// `first_is_start`), and no zero-length leg, also across a page boundary.
-fn check_waypoints(
-    previous: Option<&Waypoint>,
-    ws: &[Waypoint],
-    first_is_start: bool,
-    max_speed_mps: f32,
-) -> Result<(), MissionError> {
-    for w in ws {
-        if !finite3(&w.position_ned_m) || !w.speed_mps.is_finite() {
-            return Err(MissionError::NonFinite);
-        }
-    }
-    let skip = usize::from(first_is_start);
-    for w in ws.iter().skip(skip) {
-        if !(w.speed_mps > 0.0 && w.speed_mps <= max_speed_mps) {
-            return Err(MissionError::BadSpeed);
-        }
-    }
-    let mut prev = previous;
-    for w in ws {
-        if let Some(p) = prev {
-            if LegFrame::new(p.position_ned_m, w.position_ned_m).is_none() {
-                return Err(MissionError::ZeroLengthLeg);
-            }
-        }
-        prev = Some(w);
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -440,19 +349,35 @@ mod tests {
         );
         assert_eq!(
             m.append(&page(2, &[]), 3.0),
-            Err(MissionError::WaypointCount)
+            Err(MissionError::WaypointCount { count: 0, min: 1 })
         );
         // Zero-length leg across the page boundary.
         assert_eq!(
             m.append(&page(2, &[zigzag(1)]), 3.0),
-            Err(MissionError::ZeroLengthLeg)
+            Err(MissionError::ZeroLengthLeg {
+                index: 2,
+                position_ned_m: zigzag(1)
+            })
         );
         let mut nan = page(2, &[zigzag(2)]);
         nan.waypoints[0].position_ned_m[1] = f32::NAN;
-        assert_eq!(m.append(&nan, 3.0), Err(MissionError::NonFinite));
+        assert!(matches!(
+            m.append(&nan, 3.0),
+            Err(MissionError::NonFinite {
+                field: MissionField::Position { index: 2, axis: 1 },
+                ..
+            })
+        ));
         let mut fast = page(2, &[zigzag(2)]);
         fast.waypoints[0].speed_mps = 4.0;
-        assert_eq!(m.append(&fast, 3.0), Err(MissionError::BadSpeed));
+        assert_eq!(
+            m.append(&fast, 3.0),
+            Err(MissionError::BadSpeed {
+                index: 2,
+                value_mps: 4.0,
+                max_mps: 3.0
+            })
+        );
         assert_eq!(m, before);
         // Fill the window (30 more), then one more does not fit.
         let pts: heapless::Vec<[f32; 3], 16> = (2..18).map(zigzag).collect();
@@ -474,7 +399,10 @@ mod tests {
         let mut short = Mission::from_upload(&up, 3.0).unwrap();
         assert_eq!(
             short.append(&page(2, &pts), 3.0),
-            Err(MissionError::WaypointCount)
+            Err(MissionError::MoreThanAnnounced {
+                count: 16,
+                total: 15
+            })
         );
         assert_eq!(m.append(&page(2, &pts), 3.0), Ok(PageAccepted::Appended));
     }
@@ -508,29 +436,42 @@ mod tests {
         let mut zero = upload(&[[0.0; 3], [0.0; 3]]);
         assert_eq!(
             Mission::from_upload(&zero, 3.0),
-            Err(MissionError::ZeroLengthLeg)
+            Err(MissionError::ZeroLengthLeg {
+                index: 1,
+                position_ned_m: [0.0; 3]
+            })
         );
         zero.waypoints[1].position_ned_m[0] = f32::NAN;
-        assert_eq!(
+        assert!(matches!(
             Mission::from_upload(&zero, 3.0),
-            Err(MissionError::NonFinite)
-        );
+            Err(MissionError::NonFinite {
+                field: MissionField::Position { index: 1, axis: 0 },
+                value,
+            }) if value.is_nan()
+        ));
         let one = upload(&[[0.0; 3]]);
         assert_eq!(
             Mission::from_upload(&one, 3.0),
-            Err(MissionError::WaypointCount)
+            Err(MissionError::WaypointCount { count: 1, min: 2 })
         );
         let mut bad = ok.clone();
         bad.lookahead_horizontal_m = 0.0;
         assert_eq!(
             Mission::from_upload(&bad, 3.0),
-            Err(MissionError::BadGeometry)
+            Err(MissionError::BadGeometry {
+                field: MissionField::LookaheadHorizontal,
+                value: 0.0
+            })
         );
         let mut fast = ok;
         fast.waypoints[1].speed_mps = 9.0;
         assert_eq!(
             Mission::from_upload(&fast, 3.0),
-            Err(MissionError::BadSpeed)
+            Err(MissionError::BadSpeed {
+                index: 1,
+                value_mps: 9.0,
+                max_mps: 3.0
+            })
         );
     }
 

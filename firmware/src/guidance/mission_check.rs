@@ -1,0 +1,421 @@
+//! Validation of a mission upload and its pages: what was wrong and where.
+//!
+//! The checks of an upload, in order (the first failure is reported, with its wire reason):
+//! 1. look-aheads and acceptance radius finite (`NonFinite`), then > 0 (`BadGeometry`);
+//! 2. at least [`MIN_WAYPOINTS`] way-points in the upload (`WaypointCount`), and no more than
+//!    the mission's announced `total_waypoints` (`MoreThanAnnounced`, wire `WaypointCount`);
+//! 3. every position and speed finite (`NonFinite`);
+//! 4. the speed of every way-point after the first (the speed of the leg ending there) in
+//!    (0, max] (`BadSpeed`; the first way-point's speed belongs to no leg);
+//! 5. no leg shorter than the leg frame's 1 mm (`ZeroLengthLeg`).
+//!
+//! A page ([`check_waypoints`]) gets checks 3 to 5 for its way-points, with their indices in the
+//! whole mission and the zero-length check across the page boundary; its place in the mission
+//! and the room for it are checked by [`super::Mission::append`] (`PageOutOfOrder`,
+//! `WindowFull`).
+
+use super::leg::LegFrame;
+use core::fmt;
+use protocol::{MissionUpload, NackReason, Waypoint};
+
+/// Fewest way-points of a mission (one leg).
+pub const MIN_WAYPOINTS: usize = 2;
+
+/// A value of a mission upload.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MissionField {
+    /// `lookahead_horizontal_m`.
+    LookaheadHorizontal,
+    /// `lookahead_vertical_m`.
+    LookaheadVertical,
+    /// `acceptance_radius_m`.
+    AcceptanceRadius,
+    /// `waypoints[index].position_ned_m[axis]` (axis 0 north, 1 east, 2 down).
+    Position {
+        /// Way-point index.
+        index: usize,
+        /// Axis index.
+        axis: usize,
+    },
+    /// `waypoints[index].speed_mps`.
+    Speed {
+        /// Way-point index.
+        index: usize,
+    },
+}
+
+impl fmt::Display for MissionField {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::LookaheadHorizontal => f.write_str("lookahead_horizontal_m"),
+            Self::LookaheadVertical => f.write_str("lookahead_vertical_m"),
+            Self::AcceptanceRadius => f.write_str("acceptance_radius_m"),
+            Self::Position { index, axis } => {
+                write!(f, "waypoints[{index}].position_ned_m[{axis}]")
+            }
+            Self::Speed { index } => write!(f, "waypoints[{index}].speed_mps"),
+        }
+    }
+}
+
+/// Why a mission was refused, and where.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MissionError {
+    /// A value is NaN or infinite.
+    NonFinite {
+        /// The value's field.
+        field: MissionField,
+        /// The value.
+        value: f32,
+    },
+    /// Fewer than `min` way-points in an upload (or an empty page).
+    WaypointCount {
+        /// Way-points given.
+        count: usize,
+        /// Fewest allowed.
+        min: usize,
+    },
+    /// More way-points than the mission's `total_waypoints` announced.
+    MoreThanAnnounced {
+        /// Way-points the mission would have with this message.
+        count: usize,
+        /// The announced total.
+        total: usize,
+    },
+    /// A page does not continue the way-points received so far.
+    PageOutOfOrder {
+        /// The page's first index.
+        first_index: u32,
+        /// The index it must have: the number of way-points received.
+        expected: usize,
+    },
+    /// The vehicle's mission window has no room for the page yet.
+    WindowFull {
+        /// Way-points in the page.
+        needed: usize,
+        /// Free places in the window.
+        free: usize,
+    },
+    /// Way-point `index` coincides with way-point `index - 1` (a leg needs a length).
+    ZeroLengthLeg {
+        /// Index of the way-point that ends the zero-length leg.
+        index: usize,
+        /// Its position, NED m.
+        position_ned_m: [f32; 3],
+    },
+    /// A look-ahead or the acceptance radius is not positive.
+    BadGeometry {
+        /// The field.
+        field: MissionField,
+        /// Its value, m.
+        value: f32,
+    },
+    /// The speed of the leg ending at way-point `index` is outside (0, max].
+    BadSpeed {
+        /// Way-point index (>= 1).
+        index: usize,
+        /// The speed, m/s.
+        value_mps: f32,
+        /// The vehicle's top speed, m/s.
+        max_mps: f32,
+    },
+}
+
+impl fmt::Display for MissionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::NonFinite { field, value } => write!(f, "{field} = {value} is not finite"),
+            Self::WaypointCount { count, min } => {
+                let noun = if count == 1 {
+                    "way-point"
+                } else {
+                    "way-points"
+                };
+                write!(f, "waypoints has {count} {noun}; at least {min} are needed")
+            }
+            Self::MoreThanAnnounced { count, total } => write!(
+                f,
+                "waypoints: {count} way-points sent, more than the total_waypoints = {total} \
+                 announced"
+            ),
+            Self::PageOutOfOrder {
+                first_index,
+                expected,
+            } => write!(
+                f,
+                "page first_index = {first_index} does not continue the {expected} way-points \
+                 received (expected {expected})"
+            ),
+            Self::WindowFull { needed, free } => write!(
+                f,
+                "page of {needed} way-points does not fit the mission window ({free} free)"
+            ),
+            Self::ZeroLengthLeg {
+                index,
+                position_ned_m: [n, e, d],
+            } => write!(
+                f,
+                "waypoints[{index}].position_ned_m = [{n}, {e}, {d}] repeats the way-point \
+                 before it (a leg must be longer than 0.001 m)"
+            ),
+            Self::BadGeometry { field, value } => {
+                write!(f, "{field} = {value} is out of range (0, inf)")
+            }
+            Self::BadSpeed {
+                index,
+                value_mps,
+                max_mps,
+            } => write!(
+                f,
+                "waypoints[{index}].speed_mps = {value_mps} is out of range (0, {max_mps}]"
+            ),
+        }
+    }
+}
+
+impl From<MissionError> for NackReason {
+    fn from(e: MissionError) -> Self {
+        match e {
+            MissionError::NonFinite { .. } => NackReason::NonFinite,
+            MissionError::WaypointCount { .. } => NackReason::WaypointCount,
+            MissionError::ZeroLengthLeg { .. } => NackReason::ZeroLengthLeg,
+            MissionError::BadGeometry { .. } => NackReason::BadGeometry,
+            MissionError::BadSpeed { .. } => NackReason::BadSpeed,
+            MissionError::MoreThanAnnounced { .. } => NackReason::WaypointCount,
+            MissionError::PageOutOfOrder { .. } => NackReason::PageOutOfOrder,
+            MissionError::WindowFull { .. } => NackReason::WindowFull,
+        }
+    }
+}
+
+/// Checks an upload (module doc) and returns the frame of its first leg.
+pub fn check_upload(m: &MissionUpload, max_speed_mps: f32) -> Result<LegFrame, MissionError> {
+    let geometry = [
+        (MissionField::LookaheadHorizontal, m.lookahead_horizontal_m),
+        (MissionField::LookaheadVertical, m.lookahead_vertical_m),
+        (MissionField::AcceptanceRadius, m.acceptance_radius_m),
+    ];
+    if let Some(&(field, value)) = geometry.iter().find(|g| !g.1.is_finite()) {
+        return Err(MissionError::NonFinite { field, value });
+    }
+    if let Some(&(field, value)) = geometry.iter().find(|g| g.1 <= 0.0) {
+        return Err(MissionError::BadGeometry { field, value });
+    }
+    let count = m.waypoints.len();
+    let too_few = MissionError::WaypointCount {
+        count,
+        min: MIN_WAYPOINTS,
+    };
+    if count < MIN_WAYPOINTS {
+        return Err(too_few);
+    }
+    let total = usize::try_from(m.total_waypoints).unwrap_or(usize::MAX);
+    if count > total {
+        return Err(MissionError::MoreThanAnnounced { count, total });
+    }
+    check_waypoints(None, 0, &m.waypoints, max_speed_mps)?;
+    match (m.waypoints.first(), m.waypoints.get(1)) {
+        (Some(a), Some(b)) => {
+            LegFrame::new(a.position_ned_m, b.position_ned_m).ok_or(MissionError::ZeroLengthLeg {
+                index: 1,
+                position_ned_m: b.position_ned_m,
+            })
+        }
+        _ => Err(too_few),
+    }
+}
+
+/// Checks way-points `ws`, the mission's way-points `first_index ..`, that follow `previous`
+/// (the way-point before them, when held): checks 3 to 5 of the module doc.
+pub fn check_waypoints(
+    previous: Option<&Waypoint>,
+    first_index: usize,
+    ws: &[Waypoint],
+    max_speed_mps: f32,
+) -> Result<(), MissionError> {
+    for (k, w) in ws.iter().enumerate() {
+        let index = first_index + k;
+        for (axis, &value) in w.position_ned_m.iter().enumerate() {
+            if !value.is_finite() {
+                let field = MissionField::Position { index, axis };
+                return Err(MissionError::NonFinite { field, value });
+            }
+        }
+        if !w.speed_mps.is_finite() {
+            let field = MissionField::Speed { index };
+            let value = w.speed_mps;
+            return Err(MissionError::NonFinite { field, value });
+        }
+    }
+    for (k, w) in ws.iter().enumerate() {
+        let index = first_index + k;
+        // The mission's first way-point ends no leg: its speed is not used.
+        if index > 0 && !(w.speed_mps > 0.0 && w.speed_mps <= max_speed_mps) {
+            return Err(MissionError::BadSpeed {
+                index,
+                value_mps: w.speed_mps,
+                max_mps: max_speed_mps,
+            });
+        }
+    }
+    let mut prev = previous;
+    for (k, w) in ws.iter().enumerate() {
+        if let Some(p) = prev {
+            if LegFrame::new(p.position_ned_m, w.position_ned_m).is_none() {
+                return Err(MissionError::ZeroLengthLeg {
+                    index: first_index + k,
+                    position_ned_m: w.position_ned_m,
+                });
+            }
+        }
+        prev = Some(w);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use protocol::Waypoint;
+    use std::format;
+    use std::string::String;
+
+    fn upload(points: &[[f32; 3]]) -> MissionUpload {
+        let mut waypoints = heapless::Vec::new();
+        for p in points {
+            waypoints
+                .push(Waypoint {
+                    position_ned_m: *p,
+                    speed_mps: 1.5,
+                })
+                .unwrap();
+        }
+        MissionUpload {
+            seq: 1,
+            lookahead_horizontal_m: 20.0,
+            lookahead_vertical_m: 20.0,
+            acceptance_radius_m: 5.0,
+            total_waypoints: points.len() as u32,
+            waypoints,
+        }
+    }
+
+    fn message(m: &MissionUpload) -> String {
+        format!("{}", check_upload(m, 3.0).unwrap_err())
+    }
+
+    #[test]
+    fn each_refusal_names_field_value_and_range() {
+        let three = || upload(&[[0.0; 3], [100.0, 0.0, 0.0], [100.0, 50.0, 0.0]]);
+        let mut m = three();
+        m.waypoints[2].speed_mps = 3.5;
+        assert_eq!(
+            message(&m),
+            "waypoints[2].speed_mps = 3.5 is out of range (0, 3]"
+        );
+        m.waypoints[2].speed_mps = 0.0;
+        assert_eq!(
+            message(&m),
+            "waypoints[2].speed_mps = 0 is out of range (0, 3]"
+        );
+        let mut m = three();
+        m.waypoints[1].position_ned_m[2] = f32::INFINITY;
+        assert_eq!(
+            message(&m),
+            "waypoints[1].position_ned_m[2] = inf is not finite"
+        );
+        let mut m = three();
+        m.waypoints[2].position_ned_m = [100.0, 0.0, 0.0];
+        assert_eq!(
+            message(&m),
+            "waypoints[2].position_ned_m = [100, 0, 0] repeats the way-point before it \
+             (a leg must be longer than 0.001 m)"
+        );
+        let mut m = three();
+        m.acceptance_radius_m = -1.0;
+        assert_eq!(
+            message(&m),
+            "acceptance_radius_m = -1 is out of range (0, inf)"
+        );
+        let m = upload(&[[0.0; 3]]);
+        assert_eq!(
+            message(&m),
+            "waypoints has 1 way-point; at least 2 are needed"
+        );
+        let e = check_upload(&upload(&[]), 3.0).unwrap_err();
+        assert_eq!(e, MissionError::WaypointCount { count: 0, min: 2 });
+    }
+
+    #[test]
+    fn more_than_announced_and_page_refusals_are_worded() {
+        let mut m = upload(&[[0.0; 3], [100.0, 0.0, 0.0], [100.0, 50.0, 0.0]]);
+        m.total_waypoints = 2;
+        assert_eq!(
+            message(&m),
+            "waypoints: 3 way-points sent, more than the total_waypoints = 2 announced"
+        );
+        assert_eq!(
+            NackReason::from(check_upload(&m, 3.0).unwrap_err()),
+            NackReason::WaypointCount
+        );
+        let e = MissionError::PageOutOfOrder {
+            first_index: 7,
+            expected: 5,
+        };
+        assert_eq!(
+            format!("{e}"),
+            "page first_index = 7 does not continue the 5 way-points received (expected 5)"
+        );
+        assert_eq!(NackReason::from(e), NackReason::PageOutOfOrder);
+        let e = MissionError::WindowFull {
+            needed: 16,
+            free: 3,
+        };
+        assert_eq!(
+            format!("{e}"),
+            "page of 16 way-points does not fit the mission window (3 free)"
+        );
+        assert_eq!(NackReason::from(e), NackReason::WindowFull);
+    }
+
+    #[test]
+    fn page_way_points_are_named_by_their_index_in_the_mission() {
+        let prev = Waypoint {
+            position_ned_m: [100.0, 0.0, 0.0],
+            speed_mps: 1.5,
+        };
+        let w = |p: [f32; 3], v: f32| Waypoint {
+            position_ned_m: p,
+            speed_mps: v,
+        };
+        let e = check_waypoints(Some(&prev), 40, &[w([200.0, 0.0, 0.0], 9.0)], 3.0);
+        assert_eq!(
+            format!("{}", e.unwrap_err()),
+            "waypoints[40].speed_mps = 9 is out of range (0, 3]"
+        );
+        // A page that starts on the way-point before it: a zero-length leg across the boundary.
+        let e = check_waypoints(Some(&prev), 40, &[w([100.0, 0.0, 0.0], 1.0)], 3.0);
+        assert_eq!(
+            e,
+            Err(MissionError::ZeroLengthLeg {
+                index: 40,
+                position_ned_m: [100.0, 0.0, 0.0]
+            })
+        );
+        let e = check_waypoints(None, 3, &[w([1.0, f32::NAN, 0.0], 1.0)], 3.0);
+        assert_eq!(
+            format!("{}", e.unwrap_err()),
+            "waypoints[3].position_ned_m[1] = NaN is not finite"
+        );
+    }
+
+    #[test]
+    fn first_way_point_speed_belongs_to_no_leg() {
+        let mut m = upload(&[[0.0; 3], [100.0, 0.0, 0.0]]);
+        m.waypoints[0].speed_mps = 0.0;
+        let f = check_upload(&m, 3.0).unwrap();
+        // The first leg runs north, 100 m.
+        assert!((f.length_m - 100.0).abs() < 1e-4 && f.azimuth_rad.abs() < 1e-6);
+    }
+}
