@@ -1,5 +1,6 @@
 //! `report::write_all` on a synthetic run: every file is written, the CSV and JSON read back
-//! to the samples and summary, and every PNG has the documented size.
+//! to the samples and summary, and every PNG has the documented size (`run.mcap` is read back
+//! in `mcap_log.rs`).
 //!
 //! The run comes from a kinematic stand-in for the vehicle (first-order speed, pitch and yaw
 //! responses to LOS references), enough to give the plots the case study's shapes without
@@ -148,6 +149,7 @@ fn write_all_writes_readable_csv_json_and_pngs() -> Result<()> {
             plots::ANGLES_PNG,
             plots::ACTUATORS_PNG,
             plots::PATH_PNG,
+            report::RUN_MCAP,
         ]
     );
     assert!(written.iter().all(|p| p.parent() == Some(dir.as_path())));
@@ -222,7 +224,7 @@ fn write_all_writes_readable_csv_json_and_pngs() -> Result<()> {
         .is_some_and(|t| t < 100.0));
     assert!(summary.status_fractions.low_authority > 0.0);
 
-    for png in &written[2..] {
+    for png in &written[2..written.len() - 1] {
         assert_eq!(
             png_size(png)?,
             (plots::WIDTH_PX, plots::HEIGHT_PX),
@@ -245,7 +247,7 @@ fn write_all_handles_an_empty_run() -> Result<()> {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report_write_all_empty");
     let summary = report::summarize(&[], &SPEED_STEPS);
     let written = report::write_all(&dir, &[], &summary, &[])?;
-    assert_eq!(written.len(), 7);
+    assert_eq!(written.len(), 8);
     let csv = fs::read_to_string(&written[0])?;
     assert_eq!(csv.lines().count(), 1, "header only");
     Ok(())

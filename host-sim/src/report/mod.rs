@@ -6,6 +6,7 @@
 //! sees the plant or the runner, so it can report on any source of samples.
 
 pub mod csv;
+pub mod mcap;
 pub mod plots;
 pub mod sample;
 pub mod summary;
@@ -23,9 +24,12 @@ pub use summary::{print_table, summarize, Summary};
 pub const TRAJECTORY_CSV: &str = "trajectory.csv";
 /// File name of the summary.
 pub const SUMMARY_JSON: &str = "summary.json";
+/// File name of the MCAP log (see [`mcap`]).
+pub const RUN_MCAP: &str = "run.mcap";
 
-/// Writes `trajectory.csv`, `summary.json` and the plots (see [`plots::write_plots`]) into
-/// `dir`, creating it if needed, and returns the paths written in that order.
+/// Writes `trajectory.csv`, `summary.json`, the plots (see [`plots::write_plots`]) and
+/// `run.mcap` (see [`mcap`]) into `dir`, creating it if needed, and returns the paths written
+/// in that order.
 ///
 /// `waypoints_ned_m` are the mission's way-points (north, east, down) in metres, drawn in the
 /// path views.
@@ -52,5 +56,6 @@ pub fn write_all(
 
     let mut written = vec![csv_path, json_path];
     written.extend(plots::write_plots(dir, samples, waypoints_ned_m)?);
+    written.push(mcap::write_run_mcap(dir, samples, waypoints_ned_m)?);
     Ok(written)
 }
