@@ -55,7 +55,7 @@ fn a_closed_stdout_ends_printing_quietly_and_the_run_still_writes_its_report() {
         "a broken pipe is silent: {}",
         stderr(&o)
     );
-    for f in ["summary.json", "trajectory.csv", "path.png"] {
+    for f in ["summary.json", "trajectory.csv", "path.png", "run.mcap"] {
         assert!(dir.join("out").join(f).is_file(), "{f} not written");
     }
 }

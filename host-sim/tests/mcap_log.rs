@@ -256,3 +256,54 @@ fn an_empty_run_still_has_the_scene_and_every_channel() -> Result<()> {
     assert_eq!(got["channels"]["/mode"]["count"], 0);
     Ok(())
 }
+
+/// Panel ids of a layout tree (`first`/`second` splits with panel-id leaves).
+fn layout_panels(node: &Value, out: &mut Vec<String>) {
+    match node {
+        Value::String(id) => out.push(id.clone()),
+        Value::Object(split) => {
+            for side in ["first", "second"] {
+                layout_panels(&split[side], out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// `docs/foxglove-layout.json` opens only panels it configures, and every plotted message
+/// path names a field of a channel's schema (so the layout cannot drift from the writer).
+#[test]
+fn the_foxglove_layout_plots_fields_that_run_mcap_has() -> Result<()> {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/foxglove-layout.json");
+    let layout: Value = serde_json::from_str(&std::fs::read_to_string(file)?)?;
+    let configs = layout["configById"].as_object().context("configById")?;
+    let mut panels = Vec::new();
+    layout_panels(&layout["layout"], &mut panels);
+    let mut configured: Vec<&String> = configs.keys().collect();
+    configured.sort();
+    let mut shown: Vec<&String> = panels.iter().collect();
+    shown.sort();
+    assert_eq!(shown, configured, "panels in the tree vs configured");
+
+    let mut plotted = 0;
+    for (id, config) in configs {
+        if id.starts_with("3D!") {
+            assert_eq!(config["followTf"], mcap::VEHICLE_FRAME);
+            assert_eq!(config["topics"]["/scene"]["visible"], true);
+            continue;
+        }
+        for p in config["paths"].as_array().context("paths")? {
+            let value = p["value"].as_str().context("path value")?;
+            let (topic, rest) = value.split_once('.').context("topic.field")?;
+            let field = rest.split(".@").next().unwrap_or(rest);
+            let (_, schema) = schemas::for_topic(topic).with_context(|| value.to_string())?;
+            assert!(
+                schema["properties"].get(field).is_some(),
+                "{id}: {value} is not a field of {topic}"
+            );
+            plotted += 1;
+        }
+    }
+    assert!(plotted >= 15, "only {plotted} series");
+    Ok(())
+}
