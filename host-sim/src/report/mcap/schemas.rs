@@ -244,8 +244,9 @@ fn scene_update() -> Value {
             "color": color()
         }
     });
-    // Primitive kinds this writer leaves empty: any object, so the schema stays short.
-    let unused = array_of(json!({ "type": "object" }));
+    // Primitive kinds this writer leaves empty: objects of no declared field, so the schema
+    // stays short (Foxglove's JSON Schema parser needs `properties` on every object).
+    let unused = array_of(json!({ "type": "object", "properties": {} }));
     let entity = json!({
         "title": "foxglove.SceneEntity",
         "type": "object",
@@ -271,7 +272,15 @@ fn scene_update() -> Value {
         "description": "An update to the entities displayed in a 3D scene",
         "type": "object",
         "properties": {
-            "deletions": array_of(json!({ "title": "foxglove.SceneEntityDeletion", "type": "object" })),
+            "deletions": array_of(json!({
+                "title": "foxglove.SceneEntityDeletion",
+                "type": "object",
+                "properties": {
+                    "timestamp": time(),
+                    "type": { "type": "integer", "description": "0 MATCHING_ID, 1 ALL" },
+                    "id": { "type": "string" }
+                }
+            })),
             "entities": array_of(entity)
         }
     })
@@ -280,6 +289,39 @@ fn scene_update() -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// What Foxglove's JSON Schema parser (`parseJsonSchema` of `@mcap/support`) accepts: an
+    /// object has a `properties` map; a field is a boolean, string, number, integer, object or
+    /// an array of those.
+    fn check_foxglove_parsable(schema: &Value, at: &str) {
+        assert_eq!(schema["type"], "object", "{at}");
+        let properties = schema["properties"].as_object();
+        let properties = properties.unwrap_or_else(|| panic!("{at}: object without properties"));
+        for (name, field) in properties {
+            let at = format!("{at}.{name}");
+            let field = if field["type"] == "array" {
+                &field["items"]
+            } else {
+                field
+            };
+            match field["type"].as_str() {
+                Some("object") => check_foxglove_parsable(field, &at),
+                Some("boolean" | "string" | "number" | "integer") => {}
+                other => panic!("{at}: type {other:?} is not parsed by Foxglove"),
+            }
+        }
+    }
+
+    #[test]
+    fn every_schema_parses_as_foxglove_parses_json_schemas() {
+        for topic in super::super::PER_STEP_TOPICS
+            .iter()
+            .chain(&super::super::ONCE_TOPICS)
+        {
+            let (name, schema) = for_topic(topic).expect(topic);
+            check_foxglove_parsable(&schema, name);
+        }
+    }
 
     #[test]
     fn every_topic_has_a_titled_object_schema() {
