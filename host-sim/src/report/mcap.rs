@@ -155,23 +155,34 @@ fn entity(id: &str, frame: &str, frame_locked: bool, primitives: &[(&str, Value)
     e
 }
 
-/// The `/scene` update: the way-point polyline in `ned` and an arrow along the vehicle's x
-/// axis, locked to `vehicle` so it moves with `/tf`.
-fn scene(waypoints_ned_m: &[[f64; 3]]) -> Value {
-    let identity = json!({ "position": xyz([0.0; 3]), "orientation": quat([0.0, 0.0, 0.0, 1.0]) });
-    let path = json!({
+/// A `foxglove.LinePrimitive` strip through `points_ned_m` (in `ned`, metres).
+fn line_strip(
+    points_ned_m: impl Iterator<Item = [f64; 3]>,
+    thickness_px: f64,
+    rgb: [f64; 3],
+) -> Value {
+    json!({
         "type": 0, // LINE_STRIP
-        "pose": identity,
-        "thickness": 3.0,
+        "pose": { "position": xyz([0.0; 3]), "orientation": quat([0.0, 0.0, 0.0, 1.0]) },
+        "thickness": thickness_px,
         "scale_invariant": true,
-        "points": waypoints_ned_m.iter().map(|&p| xyz(p)).collect::<Vec<_>>(),
-        "color": { "r": 0.2, "g": 0.8, "b": 0.2, "a": 1.0 },
+        "points": points_ned_m.map(xyz).collect::<Vec<_>>(),
+        "color": { "r": rgb[0], "g": rgb[1], "b": rgb[2], "a": 1.0 },
         "colors": [],
         "indices": [],
-    });
+    })
+}
+
+/// The `/scene` update: the way-point polyline (`path`) and the whole run's track (`track`,
+/// as `path.png` draws it) in `ned`, and an arrow along the vehicle's x axis (`vehicle`),
+/// locked to `vehicle` so it moves with `/tf`.
+fn scene(samples: &[Sample], waypoints_ned_m: &[[f64; 3]]) -> Value {
+    let path = line_strip(waypoints_ned_m.iter().copied(), 3.0, [0.2, 0.8, 0.2]);
+    let track = samples.iter().map(|s| [s.north_m, s.east_m, s.down_m]);
+    let track = line_strip(track, 1.5, [0.3, 0.5, 1.0]);
     // About the size of a HUGIN hull (a few metres), tail at the body origin.
     let arrow = json!({
-        "pose": identity,
+        "pose": { "position": xyz([0.0; 3]), "orientation": quat([0.0, 0.0, 0.0, 1.0]) },
         "shaft_length": 4.0,
         "shaft_diameter": 0.6,
         "head_length": 1.5,
@@ -182,6 +193,7 @@ fn scene(waypoints_ned_m: &[[f64; 3]]) -> Value {
         "deletions": [],
         "entities": [
             entity("path", NED_FRAME, false, &[("lines", path)]),
+            entity("track", NED_FRAME, false, &[("lines", track)]),
             entity("vehicle", VEHICLE_FRAME, true, &[("arrows", arrow)]),
         ],
     })
@@ -241,7 +253,7 @@ fn write_mcap_file(path: &Path, samples: &[Sample], waypoints_ned_m: &[[f64; 3]]
         &mut out,
         once[1],
         0,
-        &serde_json::to_vec(&scene(waypoints_ned_m))?,
+        &serde_json::to_vec(&scene(samples, waypoints_ned_m))?,
     )?;
     for s in samples {
         let ns = time_ns(s.t_s);
