@@ -262,6 +262,8 @@ fn write_mcap_file(path: &Path, samples: &[Sample], waypoints_ned_m: &[[f64; 3]]
         }
     }
     out.finish()?;
+    // `finish` leaves the last bytes in the buffer: flush it here, where a failure is seen.
+    out.into_inner().into_inner().map_err(|e| e.into_error())?;
     Ok(())
 }
 
