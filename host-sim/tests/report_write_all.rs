@@ -1,5 +1,6 @@
 //! `report::write_all` on a synthetic run: every file is written, the CSV and JSON read back
-//! to the samples and summary, and every PNG has the documented size.
+//! to the samples and summary, and every PNG has the documented size (`run.mcap` is read back
+//! in `mcap_log.rs`).
 //!
 //! The run comes from a kinematic stand-in for the vehicle (first-order speed, pitch and yaw
 //! responses to LOS references), enough to give the plots the case study's shapes without
@@ -163,6 +164,7 @@ fn write_all_writes_readable_csv_json_and_pngs() -> Result<()> {
             plots::ANGLES_PNG,
             plots::ACTUATORS_PNG,
             plots::PATH_PNG,
+            report::RUN_MCAP,
         ]
     );
     assert!(written.iter().all(|p| p.parent() == Some(dir.as_path())));
@@ -252,7 +254,7 @@ fn write_all_writes_readable_csv_json_and_pngs() -> Result<()> {
         y.time_below_0_5m_s
     );
 
-    for png in &written[2..] {
+    for png in &written[2..written.len() - 1] {
         assert_eq!(
             png_size(png)?,
             (plots::WIDTH_PX, plots::HEIGHT_PX),
@@ -275,7 +277,7 @@ fn write_all_handles_an_empty_run() -> Result<()> {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report_write_all_empty");
     let summary = report::summarize(&[], &context());
     let written = report::write_all(&dir, &[], &summary, &PlannedPath::default())?;
-    assert_eq!(written.len(), 7);
+    assert_eq!(written.len(), 8);
     let csv = fs::read_to_string(&written[0])?;
     assert_eq!(csv.lines().count(), 1, "header only");
     Ok(())
@@ -315,7 +317,10 @@ fn write_all_reports_a_multi_leg_run_per_leg() -> Result<()> {
         .as_f64()
         .is_some_and(|d| (d - 90.0).abs() < 1e-9));
     assert!(table.contains("y<0.5 after [s]") && !table.contains("path error"));
-    for png in &written[2..] {
+    for png in written[2..]
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+    {
         assert_eq!(png_size(png)?, (plots::WIDTH_PX, plots::HEIGHT_PX));
     }
     Ok(())

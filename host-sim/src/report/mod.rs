@@ -9,6 +9,7 @@
 pub mod angles;
 pub mod context;
 pub mod csv;
+pub mod mcap;
 pub mod plots;
 pub mod sample;
 pub mod summary;
@@ -27,9 +28,12 @@ pub use summary::{print_table, summarize, Summary};
 pub const TRAJECTORY_CSV: &str = "trajectory.csv";
 /// File name of the summary.
 pub const SUMMARY_JSON: &str = "summary.json";
+/// File name of the MCAP log (see [`mcap`]).
+pub const RUN_MCAP: &str = "run.mcap";
 
-/// Writes `trajectory.csv`, `summary.json` and the plots (see [`plots::write_plots`]) into
-/// `dir`, creating it if needed, and returns the paths written in that order.
+/// Writes `trajectory.csv`, `summary.json`, the plots (see [`plots::write_plots`]) and
+/// `run.mcap` (see [`mcap`]) into `dir`, creating it if needed, and returns the paths written
+/// in that order.
 ///
 /// `path` holds the way-points (markers) and the planned path drawn in the path views.
 pub fn write_all(
@@ -55,6 +59,11 @@ pub fn write_all(
 
     let mut written = vec![csv_path, json_path];
     written.extend(plots::write_plots(dir, samples, path)?);
+    written.push(mcap::write_run_mcap(
+        dir,
+        samples,
+        &path.planned_path_ned_m,
+    )?);
     Ok(written)
 }
 
