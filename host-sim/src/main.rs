@@ -86,8 +86,19 @@ enum Cmd {
         firmware: PathBuf,
     },
     /// Random starts in parallel, the paper's global-stability claim measured: writes
-    /// DIR/montecarlo.json.
+    /// DIR/montecarlo.json. `--shard I/N` runs one deterministic slice of the campaign;
+    /// `montecarlo merge DIR... --out DIR` joins the slices (deploy/ has Slurm and Kubernetes
+    /// jobs for it).
+    #[command(args_conflicts_with_subcommands = true)]
     Montecarlo {
+        #[command(subcommand)]
+        merge: Option<MonteCarloCmd>,
+        /// Scenario whose vehicle, plant, sensors and look-ahead the runs use (its start,
+        /// mission and duration are replaced per run); default: the embedded case study.
+        scenario: Option<PathBuf>,
+        /// Run only slice I of N of the campaign (runs i with i mod N = I), 0 <= I < N.
+        #[arg(long)]
+        shard: Option<host_sim::montecarlo::Shard>,
         /// Number of runs, 1 to 1000000.
         #[arg(long, default_value_t = 1000)]
         runs: u64,
@@ -107,6 +118,21 @@ enum Cmd {
     },
 }
 
+/// What `montecarlo` does besides running.
+#[derive(Subcommand)]
+enum MonteCarloCmd {
+    /// Joins the montecarlo.json of every shard of one campaign into DIR/montecarlo.json,
+    /// equal to a single-process run of the same campaign (every run's record).
+    Merge {
+        /// Directories holding one shard's montecarlo.json each.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
 fn main() -> ExitCode {
     match run_cli() {
         Ok(()) if cli::stdout_failed() => ExitCode::FAILURE,
@@ -121,6 +147,37 @@ fn main() -> ExitCode {
 fn run_cli() -> Result<()> {
     match Cli::parse().cmd {
         Cmd::Montecarlo {
+            merge: Some(MonteCarloCmd::Merge { dirs, out }),
+            ..
+        } => {
+            let mut reports = Vec::with_capacity(dirs.len());
+            for d in &dirs {
+                let path = d.join("montecarlo.json");
+                let text = std::fs::read_to_string(&path)
+                    .with_context(|| format!("reading {}", path.display()))?;
+                let r: host_sim::montecarlo::Report = serde_json::from_str(&text)
+                    .with_context(|| format!("{} is not a montecarlo report", path.display()))?;
+                reports.push(r);
+            }
+            let report = host_sim::montecarlo::merge(reports)?;
+            let t = &report.totals;
+            println!(
+                "merged {} reports: {} of {} converged ({:.1} %), {} errors",
+                dirs.len(),
+                t.converged,
+                t.runs,
+                100.0 * t.converged_fraction,
+                t.errors
+            );
+            std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+            let path = out.join("montecarlo.json");
+            std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
+            println!("wrote {}", path.display());
+        }
+        Cmd::Montecarlo {
+            merge: None,
+            scenario,
+            shard,
             runs,
             seed,
             out,
@@ -136,16 +193,25 @@ fn run_cli() -> Result<()> {
                 speed_mps > 0.0 && speed_mps <= 3.0,
                 "--speed-mps {speed_mps} is out of range (0, 3] (the gain schedule's span)"
             );
-            let bar = ProgressBar::new(runs);
+            let shard = shard.unwrap_or(host_sim::montecarlo::Shard::WHOLE);
+            let base = match scenario {
+                Some(p) => Scenario::load(&p)?,
+                None => Scenario::case_study()?,
+            };
+            let bar = ProgressBar::new(shard.indices(runs).count() as u64);
             bar.set_style(
                 ProgressStyle::with_template("montecarlo [{bar:40}] {pos}/{len} {elapsed}")
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
-            let base = Scenario::case_study()?;
-            let report =
-                host_sim::montecarlo::run_many(&base, runs, seed, duration_s, speed_mps, &|| {
-                    bar.inc(1)
-                });
+            let report = host_sim::montecarlo::run_shard(
+                &base,
+                runs,
+                shard,
+                seed,
+                duration_s,
+                speed_mps,
+                &|| bar.inc(1),
+            );
             bar.finish();
             let t = &report.totals;
             println!(

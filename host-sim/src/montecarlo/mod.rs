@@ -9,13 +9,21 @@
 //! - A run converged when |y| and |z| stay below [`CONVERGED_M`] from some time to the end
 //!   (the summary's `time_below_0_5m_s` on both axes); its convergence time is the later one.
 //! - Runs are independent scenarios flown in-process, in parallel with rayon.
+//! - A campaign can be cut into deterministic [`Shard`]s (run `i` belongs to shard
+//!   `i mod N`) run on different machines and joined again with [`campaign::merge`]: since a
+//!   run depends only on `(seed, i)`, the merged report holds the same records, bit for bit, as
+//!   one process running them all.
+
+pub mod campaign;
 
 use crate::runner::{run_in_process, RunOptions};
 use crate::scenario::{InitialState, Scenario, WaypointConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
+
+pub use campaign::{merge, MergeError, Shard};
 
 /// Convergence band on |y| and |z|, m.
 pub const CONVERGED_M: f64 = 0.5;
@@ -37,7 +45,7 @@ pub const LEG_DEPTH_M: f64 = 300.0;
 
 /// One random start, in the leg frame (the leg runs north from the origin at
 /// [`LEG_DEPTH_M`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Start {
     /// Cross-track error y0 (east of the leg), m.
     pub y0_m: f64,
@@ -92,8 +100,13 @@ impl Start {
     }
 }
 
+/// serde_json writes a NaN as `null`; read it back as NaN.
+fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// The outcome of one run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunResult {
     /// Run index (its RNG stream).
     pub index: u64,
@@ -104,10 +117,13 @@ pub struct RunResult {
     /// From when, s (the later of the two axes).
     pub converged_at_s: Option<f64>,
     /// |y| at the end, m.
+    #[serde(deserialize_with = "nan_if_null")]
     pub final_abs_y_m: f64,
     /// |z| at the end, m.
+    #[serde(deserialize_with = "nan_if_null")]
     pub final_abs_z_m: f64,
     /// Largest |pitch|, deg.
+    #[serde(deserialize_with = "nan_if_null")]
     pub max_abs_pitch_deg: f64,
     /// Simulated time, s.
     pub duration_s: f64,
@@ -116,7 +132,7 @@ pub struct RunResult {
 }
 
 /// Totals over all runs.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Totals {
     /// Runs.
     pub runs: u64,
@@ -127,20 +143,27 @@ pub struct Totals {
     /// Runs that aborted with an error.
     pub errors: u64,
     /// Mean convergence time of the converged runs, s.
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_converged_at_s: f64,
     /// Latest convergence time of the converged runs, s.
+    #[serde(deserialize_with = "nan_if_null")]
     pub max_converged_at_s: f64,
     /// Largest |pitch| over all runs, deg.
+    #[serde(deserialize_with = "nan_if_null")]
     pub max_abs_pitch_deg: f64,
-    /// Wall time, s.
+    /// Wall time, s (of a merged report: the sum over its shards).
     pub wall_s: f64,
 }
 
 /// A Monte Carlo report (`montecarlo.json`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     /// Master seed.
     pub seed: u64,
+    /// Runs in the whole campaign (this report holds those of `shard`).
+    pub campaign_runs: u64,
+    /// The slice of the campaign this report holds ([`Shard::WHOLE`] for all of it).
+    pub shard: Shard,
     /// Run length, s.
     pub duration_s: f64,
     /// Leg speed, m/s.
@@ -214,8 +237,30 @@ pub fn run_many(
     leg_speed_mps: f64,
     progress: &(dyn Fn() + Sync),
 ) -> Report {
+    run_shard(
+        base,
+        runs,
+        Shard::WHOLE,
+        seed,
+        duration_s,
+        leg_speed_mps,
+        progress,
+    )
+}
+
+/// Runs the runs of `shard` of a campaign of `runs` random starts (as [`run_many`]).
+pub fn run_shard(
+    base: &Scenario,
+    runs: u64,
+    shard: Shard,
+    seed: u64,
+    duration_s: f64,
+    leg_speed_mps: f64,
+    progress: &(dyn Fn() + Sync),
+) -> Report {
     let started = std::time::Instant::now();
-    let results: Vec<RunResult> = (0..runs)
+    let indices: Vec<u64> = shard.indices(runs).collect();
+    let results: Vec<RunResult> = indices
         .into_par_iter()
         .map(|i| {
             let r = run_one(base, seed, i, duration_s, leg_speed_mps);
@@ -223,9 +268,33 @@ pub fn run_many(
             r
         })
         .collect();
+    Report {
+        seed,
+        campaign_runs: runs,
+        shard,
+        duration_s,
+        leg_speed_mps,
+        failures: failures(&results),
+        totals: totals(&results, started.elapsed().as_secs_f64()),
+        runs: results,
+    }
+}
+
+/// Indices of the runs that did not converge.
+fn failures(results: &[RunResult]) -> Vec<u64> {
+    results
+        .iter()
+        .filter(|r| !r.converged)
+        .map(|r| r.index)
+        .collect()
+}
+
+/// Totals over `results`, with `wall_s` as given.
+fn totals(results: &[RunResult], wall_s: f64) -> Totals {
+    let runs = results.len() as u64;
     let conv: Vec<f64> = results.iter().filter_map(|r| r.converged_at_s).collect();
     let converged = conv.len() as u64;
-    let totals = Totals {
+    Totals {
         runs,
         converged,
         converged_fraction: if runs > 0 {
@@ -244,19 +313,7 @@ pub fn run_many(
             .iter()
             .map(|r| r.max_abs_pitch_deg)
             .fold(f64::NAN, f64::max),
-        wall_s: started.elapsed().as_secs_f64(),
-    };
-    Report {
-        seed,
-        duration_s,
-        leg_speed_mps,
-        failures: results
-            .iter()
-            .filter(|r| !r.converged)
-            .map(|r| r.index)
-            .collect(),
-        totals,
-        runs: results,
+        wall_s,
     }
 }
 
