@@ -54,6 +54,14 @@ fn report(dir: &Path) -> Value {
     serde_json::from_str(&text).expect("json")
 }
 
+/// The report's text without its `wall_s` line.
+fn text_without_wall(dir: &Path) -> String {
+    let text = std::fs::read_to_string(dir.join("montecarlo.json")).expect("report written");
+    let kept: Vec<&str> = text.lines().filter(|l| !l.contains("\"wall_s\"")).collect();
+    assert!(kept.len() + 1 == text.lines().count(), "one wall_s line");
+    kept.join("\n")
+}
+
 /// The report without its wall time (the one figure that depends on the machine).
 fn without_wall(mut v: Value) -> Value {
     v["totals"]
@@ -87,6 +95,12 @@ fn merged_shards_equal_the_single_process_run() {
         args.extend(["--out".to_owned(), merged.to_str().unwrap().to_owned()]);
         ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
         assert_eq!(without_wall(report(&merged)), whole, "{n} shards");
+        // Byte for byte, too (every float read back exactly), but for the wall-time line.
+        assert_eq!(
+            text_without_wall(&merged),
+            text_without_wall(&single),
+            "{n} shards"
+        );
     }
     let _ = std::fs::remove_dir_all(&tmp);
 }
