@@ -9,6 +9,7 @@ pub mod link_serial;
 pub mod link_stream;
 pub mod mission_stream;
 pub mod montecarlo;
+pub mod planned_path;
 pub mod plant;
 pub mod report;
 pub mod runner;

@@ -6,9 +6,7 @@ use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::{InProcessLink, Link};
 use crate::mission_stream::MissionStream;
 use crate::plant::{kinematics::wrap_angle, Plant, State};
-use crate::report::{
-    mode_code, summarize, ActuatorLimits, PlannedPath, RunContext, Sample, Summary,
-};
+use crate::report::{mode_code, summarize, ActuatorLimits, RunContext, Sample, Summary};
 use crate::scenario::Scenario;
 use crate::scenario_check::{mission_message, tuning_refusal};
 use crate::sensors::{time_ms, SensorModel};
@@ -301,7 +299,15 @@ pub fn run<L: Link>(
         scenario_name: s.name.clone(),
         scenario_path: s.source_path.as_ref().map(|p| p.display().to_string()),
         speed_steps: s.speed_steps(),
-        path: PlannedPath::straight(waypoints),
+        path: crate::planned_path::planned_path(
+            &waypoints,
+            &s.mission
+                .waypoints
+                .iter()
+                .map(|w| w.speed_mps)
+                .collect::<Vec<_>>(),
+            &firmware::guidance::TurnLimits::from_config(&s.autopilot_config()),
+        ),
         actuator_limits: ActuatorLimits {
             rpm_max: f64::from(truth.actuation.rpm_max),
             rudder_max_rad: f64::from(truth.actuation.rudder_max_rad),
