@@ -121,4 +121,121 @@ mod tests {
         assert!(nan.rpm == 0.0 && nan.dive_rudder_rad.is_finite());
         assert!(nan.steering_rudder_rad.abs() <= 0.349);
     }
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (64-bit LCG).
+    fn noise(seed: &mut u64) -> f32 {
+        *seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((*seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+    }
+
+    #[test]
+    fn rudders_stay_within_the_limit_and_slew_at_most_rate_times_dt() {
+        let mut seed = 7u64;
+        let mut prev = Allocation::default();
+        let mut flagged = [0usize; 2];
+        for k in 0..20_000 {
+            // Commands up to 3x the limit, frame intervals 0.02..0.2 s, some held commands.
+            let dt = 0.11 + 0.09 * noise(&mut seed);
+            let cmd = if k % 7 == 0 {
+                [prev.dive_rudder_rad, prev.steering_rudder_rad]
+            } else {
+                [1.05 * noise(&mut seed), 1.05 * noise(&mut seed)]
+            };
+            let a = allocate([50.0, cmd[0], cmd[1]], &LIM, &prev, false, dt);
+            let pairs = [
+                (a.dive_rudder_rad, prev.dive_rudder_rad, cmd[0]),
+                (a.steering_rudder_rad, prev.steering_rudder_rad, cmd[1]),
+            ];
+            let bits = [
+                status::DIVE_RUDDER_SATURATED,
+                status::STEERING_RUDDER_SATURATED,
+            ];
+            for (((out, before, want), bit), n) in pairs.into_iter().zip(bits).zip(&mut flagged) {
+                assert!(out.abs() <= LIM.rudder_max_rad, "{out} beyond the limit");
+                let slew = (out - before).abs();
+                assert!(
+                    slew <= LIM.rudder_rate_radps * dt * (1.0 + 1e-5) + 1e-7,
+                    "moved {slew} in {dt} s"
+                );
+                // Exactly the reachable command: the clamp, or the slew-limited step toward it.
+                let reach = want.clamp(-LIM.rudder_max_rad, LIM.rudder_max_rad).clamp(
+                    before - LIM.rudder_rate_radps * dt,
+                    before + LIM.rudder_rate_radps * dt,
+                );
+                assert!((out - reach).abs() < 1e-6, "{out} vs reachable {reach}");
+                // Flagged exactly when the actuator cannot do what was asked.
+                let saturated = (out - want).abs() > 1e-4;
+                assert_eq!(a.status & bit != 0, saturated, "flag for {want} -> {out}");
+                *n += usize::from(saturated);
+            }
+            prev = a;
+        }
+        // Both branches were exercised.
+        assert!(
+            flagged.iter().all(|&n| n > 1000 && n < 19_000),
+            "{flagged:?}"
+        );
+    }
+
+    #[test]
+    fn a_reachable_rudder_command_is_reached_and_held() {
+        let mut prev = Allocation::default();
+        for _ in 0..40 {
+            prev = allocate([0.0, 0.3, -0.2], &LIM, &prev, false, 0.1);
+        }
+        assert_eq!(prev.dive_rudder_rad, 0.3);
+        assert_eq!(prev.steering_rudder_rad, -0.2);
+        assert_eq!(prev.status & !status::RPM_SATURATED, 0);
+    }
+
+    #[test]
+    fn propeller_never_reverses_while_tracking_and_flags_its_limits() {
+        let mut seed = 11u64;
+        let k = LIM.thrust_per_rpm2;
+        let t_max = k * LIM.rpm_max * LIM.rpm_max;
+        let specials = [
+            f32::NEG_INFINITY,
+            f32::INFINITY,
+            f32::NAN,
+            -0.0,
+            0.0,
+            -1e-30,
+        ];
+        for j in 0..10_000 {
+            let t = specials
+                .get(j)
+                .copied()
+                .unwrap_or_else(|| 1.5 * t_max * noise(&mut seed));
+            let a = allocate([t, 0.0, 0.0], &LIM, &Allocation::default(), false, 0.1);
+            assert!(
+                (0.0..=LIM.rpm_max).contains(&a.rpm),
+                "rpm {} for {t}",
+                a.rpm
+            );
+            assert!(a.thrust_n >= 0.0 && (a.thrust_n - k * a.rpm * a.rpm).abs() <= 1e-3);
+            let exact = t.is_finite() && (0.0..=t_max).contains(&t);
+            if exact {
+                assert!(
+                    (a.thrust_n - t).abs() <= 1e-4 * t_max,
+                    "{} for {t}",
+                    a.thrust_n
+                );
+            }
+            // Flagged when the thrust cannot be given (a negative one, or beyond the maximum).
+            let short = t.is_finite() && (t < -1e-3 * t_max || t > t_max * (1.0 + 1e-4));
+            if short {
+                assert!(a.status & status::RPM_SATURATED != 0, "no flag for {t}");
+            }
+            if exact && t > 1e-3 * t_max {
+                assert_eq!(a.status & status::RPM_SATURATED, 0, "flag for {t}");
+            }
+            // With reversal allowed, a negative thrust is given backwards.
+            let r = allocate([t, 0.0, 0.0], &LIM, &Allocation::default(), true, 0.1);
+            if t.is_finite() && t < -1e-3 * t_max {
+                assert!(r.rpm < 0.0 && r.rpm >= -LIM.rpm_max);
+            }
+        }
+    }
 }

@@ -122,3 +122,43 @@ impl SurgePitchState {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integral_advances_only_when_not_frozen() {
+        let mut s = SurgePitchState::default();
+        s.integrate(-0.4, 0.1, false);
+        assert!((s.speed_error_integral_m + 0.04).abs() < 1e-7);
+        // Frozen (thrust saturated the way the error pushes): no change, whatever the error.
+        for e in [-1.0, 0.0, 2.0] {
+            let before = s;
+            s.integrate(e, 0.1, true);
+            assert_eq!(s, before);
+        }
+        s.integrate(0.2, 0.1, false);
+        assert!((s.speed_error_integral_m + 0.02).abs() < 1e-7);
+        // A non-finite error is skipped, not stored.
+        s.integrate(f32::NAN, 0.1, false);
+        s.integrate(f32::INFINITY, 0.1, false);
+        assert!((s.speed_error_integral_m + 0.02).abs() < 1e-7);
+    }
+
+    #[test]
+    fn integral_is_bounded_at_fifty_metres() {
+        let mut s = SurgePitchState::default();
+        for _ in 0..10_000 {
+            s.integrate(3.0, 0.1, false);
+        }
+        assert_eq!(s.speed_error_integral_m, 50.0);
+        for _ in 0..20_000 {
+            s.integrate(-3.0, 0.1, false);
+        }
+        assert_eq!(s.speed_error_integral_m, -50.0);
+        // And it comes back off the bound at once.
+        s.integrate(1.0, 0.1, false);
+        assert!((s.speed_error_integral_m + 49.9).abs() < 1e-5);
+    }
+}
