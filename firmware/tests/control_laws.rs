@@ -2,7 +2,8 @@
 //! closed forms on the shipped vehicle's control model:
 //! - on the linear-plus-`f` control model the law is derived for, the sliding surface obeys
 //!   `sigma_dot = -k_sigma sigma`, so `sigma(t) = sigma(0) exp(-k_sigma t)` (both laws, two
-//!   speeds, gains synthesised at exactly that speed);
+//!   speeds, gains synthesised at exactly that speed); with the loop's interpolated schedule
+//!   between nodes it still decays, within a measured bound of the exponential;
 //! - the yaw law treats a heading error across the +-pi wrap as the short way round;
 //! - the surge law's speed integral does not wind up while thrust is saturated the way the
 //!   error pushes, and integrates again once it is not (conditional integration in the loop).
@@ -10,7 +11,7 @@ mod common;
 
 use firmware::control::{surge_pitch, yaw, SurgePitchInput, SurgePitchState, YawInput};
 use firmware::gains::synthesis::{synthesize, SubsystemGains, SynthesisTuning};
-use firmware::gains::ScheduledGains;
+use firmware::gains::{GainSchedule, ScheduledGains};
 use firmware::model::ControlModel;
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 use nalgebra::SVector;
@@ -21,18 +22,44 @@ use protocol::{
 
 // ---------------------------------------------------------------- fixtures
 
-/// Gains of both laws synthesised (f64) at exactly `u_s`, with the loop's pole scaling
-/// (`min(u / pole_reference_speed, 1)`, as `Autopilot` does), rounded to f32. Also the f64 set,
-/// for evaluating `sigma` on the plant side.
-fn gains_at(model: &ControlModel<f64>, u_s: f64) -> (ScheduledGains, SubsystemGains<f64>) {
+/// Which gains a law runs with.
+#[derive(Clone, Copy, PartialEq)]
+enum Gains {
+    /// Synthesised (f64) at exactly the test speed, rounded to f32: the law's exact setting.
+    Exact,
+    /// What the loop uses: the shipped schedule, interpolated between its nodes.
+    Scheduled,
+}
+
+/// Gains of both laws at `u_s` with the loop's pole scaling (`min(u / pole_reference_speed, 1)`,
+/// as `Autopilot` does), and the sliding-surface vectors `(h1, h2)` in f64 for evaluating
+/// `sigma` on the plant side (the f64 synthesis for `Exact`, the law's own f32 ones widened
+/// for `Scheduled`).
+fn gains_at(
+    model: &ControlModel<f64>,
+    u_s: f64,
+    which: Gains,
+) -> (ScheduledGains, SVector<f64, 5>, SVector<f64, 3>) {
     let cfg = AutopilotConfig::default();
     let t = DEFAULT_TUNING;
-    let scale = (u_s / f64::from(cfg.pole_reference_speed_mps)).min(1.0);
-    let tuning = SynthesisTuning {
-        surge_pitch_poles: t.surge_pitch_poles.map(|p| f64::from(p) * scale),
-        yaw_poles: t.yaw_poles.map(|p| f64::from(p) * scale),
+    let u_ref = f64::from(cfg.pole_reference_speed_mps);
+    let base = SynthesisTuning {
+        surge_pitch_poles: t.surge_pitch_poles.map(f64::from),
+        yaw_poles: t.yaw_poles.map(f64::from),
         thrust_weight: f64::from(cfg.thrust_weight),
         k_sigma_pitch: f64::from(t.k_sigma_pitch),
+    };
+    if which == Gains::Scheduled {
+        let schedule = GainSchedule::synthesize(model, &base, |u| (u / u_ref).min(1.0))
+            .expect("schedule synthesis");
+        let g = schedule.at(u_s as f32);
+        return (g, g.h1.map(f64::from), g.h2.map(f64::from));
+    }
+    let scale = (u_s / u_ref).min(1.0);
+    let tuning = SynthesisTuning {
+        surge_pitch_poles: base.surge_pitch_poles.map(|p| p * scale),
+        yaw_poles: base.yaw_poles.map(|p| p * scale),
+        ..base
     };
     let g = synthesize(model, u_s, &tuning).expect("synthesis at the test speed");
     let c = |x: f64| x as f32;
@@ -45,7 +72,7 @@ fn gains_at(model: &ControlModel<f64>, u_s: f64) -> (ScheduledGains, SubsystemGa
         h2: g.h2.map(c),
         g2: c(g.g2),
     };
-    (g32, g)
+    (g32, g.h1, g.h2)
 }
 
 fn models() -> (ControlModel<f32>, ControlModel<f64>) {
@@ -97,9 +124,9 @@ const H: f64 = 0.005;
 /// `(u, w, q)_dot = A1(u_s) (u, w, q) + B1(u_s) tau + f1`, `theta_dot = q`,
 /// `(int u~)_dot = u - u_d`, from a state off the surface, with constant references
 /// (`u_d = u_s`, `theta_d = 0.05`, the trim heave speed `w_d`).
-fn surge_pitch_sigma(u_s: f64, k_sigma: f64, t_end: f64) -> Vec<(f64, f64)> {
+fn surge_pitch_sigma(u_s: f64, k_sigma: f64, t_end: f64, which: Gains) -> Vec<(f64, f64)> {
     let (m32, m64) = models();
-    let (g32, g64) = gains_at(&m64, u_s);
+    let (g32, h1, _) = gains_at(&m64, u_s, which);
     let (a64, b64) = m64.surge_pitch_block(u_s);
     let (a32, b32) = m32.surge_pitch_block(u_s as f32);
     let theta_d = 0.05f64;
@@ -148,7 +175,7 @@ fn surge_pitch_sigma(u_s: f64, k_sigma: f64, t_end: f64) -> Vec<(f64, f64)> {
     // Off the surface: 0.1 m/s slow, heaving down, pitching down and 0.05 rad nose-up of the
     // reference, with some accumulated speed error (sigma1(0) = 0.054 at 1 m/s).
     let mut x = SVector::<f64, 5>::new(0.5, u_d - 0.1, w_d + 0.03, -0.02, theta_d + 0.05);
-    let sigma_of = |x: &SVector<f64, 5>| g64.h1.dot(&(x - x1d));
+    let sigma_of = |x: &SVector<f64, 5>| h1.dot(&(x - x1d));
     // The law's own sigma is the same surface (f32).
     let (s0, i0) = input(&x);
     let law_sigma = surge_pitch::step(&g32, k_sigma as f32, &s0, &i0).sigma;
@@ -170,7 +197,7 @@ fn surge_pitch_sigma_decays_as_exp_of_minus_k_sigma_t() {
     let k = f64::from(DEFAULT_TUNING.k_sigma_pitch);
     for u_s in SPEEDS {
         // Three time constants: sigma falls to 5 %.
-        let s = surge_pitch_sigma(u_s, k, 3.0 / k);
+        let s = surge_pitch_sigma(u_s, k, 3.0 / k, Gains::Exact);
         let (abs, rel) = deviation(&s, k);
         eprintln!(
             "surge/pitch u_s = {u_s}: sigma0 = {:.4e}, worst |sigma - cf| / |sigma0| = {abs:.2e}, \
@@ -180,7 +207,7 @@ fn surge_pitch_sigma_decays_as_exp_of_minus_k_sigma_t() {
         assert!(s[0].1.abs() > 1e-2, "start off the surface: {}", s[0].1);
         assert!(abs < 1e-5 && rel < 1e-4, "u_s = {u_s}: {abs:e} {rel:e}");
         // And a different k_sigma gives its own exponential (k_sigma is really used).
-        let s2 = surge_pitch_sigma(u_s, 2.0 * k, 1.5 / k);
+        let s2 = surge_pitch_sigma(u_s, 2.0 * k, 1.5 / k, Gains::Exact);
         let (abs2, _) = deviation(&s2, 2.0 * k);
         assert!(abs2 < 1e-5, "u_s = {u_s}, 2 k_sigma: {abs2:e}");
     }
@@ -195,9 +222,9 @@ const YAW_TURN: f64 = 0.02;
 
 /// `sigma2(t)` of the yaw law closed around `(v, r)_dot = A2(u_s) (v, r) + b2(u_s) delta_S + f2`,
 /// `psi_dot = r / cos(theta)`, with a reference turning at `YAW_TURN`.
-fn yaw_sigma(u_s: f64, k_sigma: f64, t_end: f64) -> Vec<(f64, f64)> {
+fn yaw_sigma(u_s: f64, k_sigma: f64, t_end: f64, which: Gains) -> Vec<(f64, f64)> {
     let (m32, m64) = models();
-    let (g32, g64) = gains_at(&m64, u_s);
+    let (g32, _, h2) = gains_at(&m64, u_s, which);
     let (a64, b64) = m64.yaw_block(u_s);
     let (a32, _) = m32.yaw_block(u_s as f32);
     let psi_d0 = 0.3f64;
@@ -232,8 +259,7 @@ fn yaw_sigma(u_s: f64, k_sigma: f64, t_end: f64) -> Vec<(f64, f64)> {
         SVector::<f64, 3>::new(d.x, d.y, x[1] / cos_t)
     };
     let sigma_of = |t: f64, x: &SVector<f64, 3>| {
-        g64.h2
-            .dot(&SVector::<f64, 3>::new(x[0], x[1] - r_d, x[2] - psi_d(t)))
+        h2.dot(&SVector::<f64, 3>::new(x[0], x[1] - r_d, x[2] - psi_d(t)))
     };
     // Off the surface: sideslipping, turning too fast and 0.08 rad off the heading
     // (sigma2(0) = 0.032 at 1 m/s).
@@ -254,7 +280,7 @@ fn yaw_sigma(u_s: f64, k_sigma: f64, t_end: f64) -> Vec<(f64, f64)> {
 fn yaw_sigma_decays_as_exp_of_minus_k_sigma_t() {
     let k = f64::from(DEFAULT_TUNING.k_sigma_yaw);
     for u_s in SPEEDS {
-        let s = yaw_sigma(u_s, k, 3.0 / k);
+        let s = yaw_sigma(u_s, k, 3.0 / k, Gains::Exact);
         let (abs, rel) = deviation(&s, k);
         eprintln!(
             "yaw u_s = {u_s}: sigma0 = {:.4e}, worst |sigma - cf| / |sigma0| = {abs:.2e}, \
@@ -263,9 +289,41 @@ fn yaw_sigma_decays_as_exp_of_minus_k_sigma_t() {
         );
         assert!(s[0].1.abs() > 1e-2, "start off the surface: {}", s[0].1);
         assert!(abs < 1e-5 && rel < 1e-4, "u_s = {u_s}: {abs:e} {rel:e}");
-        let s2 = yaw_sigma(u_s, 2.0 * k, 1.5 / k);
+        let s2 = yaw_sigma(u_s, 2.0 * k, 1.5 / k, Gains::Exact);
         let (abs2, _) = deviation(&s2, 2.0 * k);
         assert!(abs2 < 1e-5, "u_s = {u_s}, 2 k_sigma: {abs2:e}");
+    }
+}
+
+/// With the loop's interpolated gains between schedule nodes, `A_c^T h = 0` and
+/// `h^T B g = 1` hold only approximately (`gains::schedule`, "Design"), so `sigma` leaves the
+/// exponential a little; it must still decay. At a node the schedule is the exact synthesis.
+#[test]
+fn sigma_with_the_scheduled_gains_between_nodes_still_decays() {
+    let (kp, ky) = (
+        f64::from(DEFAULT_TUNING.k_sigma_pitch),
+        f64::from(DEFAULT_TUNING.k_sigma_yaw),
+    );
+    for u_s in SPEEDS {
+        let sp = surge_pitch_sigma(u_s, kp, 3.0 / kp, Gains::Scheduled);
+        let yw = yaw_sigma(u_s, ky, 3.0 / ky, Gains::Scheduled);
+        let (sp_abs, sp_rel) = deviation(&sp, kp);
+        let (yw_abs, yw_rel) = deviation(&yw, ky);
+        eprintln!(
+            "scheduled gains, u_s = {u_s}: surge/pitch {sp_abs:.2e} of sigma0 ({sp_rel:.2e} \
+             relative), yaw {yw_abs:.2e} ({yw_rel:.2e} relative)"
+        );
+        let node = (u_s - 1.0).abs() < 1e-12;
+        let (sp_tol, yw_tol) = if node { (1e-5, 1e-5) } else { (1e-2, 5e-2) };
+        assert!(sp_abs < sp_tol && yw_abs < yw_tol, "u_s = {u_s}");
+        // Decayed below 10 % of the start after three time constants (closed form: 5 %).
+        let end = |s: &[(f64, f64)]| (s[s.len() - 1].1 / s[0].1).abs();
+        assert!(
+            end(&sp) < 0.1 && end(&yw) < 0.1,
+            "{} {}",
+            end(&sp),
+            end(&yw)
+        );
     }
 }
 
@@ -277,7 +335,7 @@ fn yaw_error_across_the_wrap_is_the_short_way() {
     let (m32, m64) = models();
     let k = DEFAULT_TUNING.k_sigma_yaw;
     for u_s in SPEEDS {
-        let (g, _) = gains_at(&m64, u_s);
+        let (g, _, _) = gains_at(&m64, u_s, Gains::Scheduled);
         let (a2, _) = m32.yaw_block(u_s as f32);
         let nu = SVector::<f32, 5>::new(u_s as f32, 0.02, 0.0, 0.0, -0.01);
         let (_, f2) = ControlModel::split(&m32.nonlinear_term_sc(&nu, 0.0, 1.0, u_s as f32));
