@@ -15,6 +15,7 @@ pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod scenario_check;
+pub mod seabed;
 pub mod sensors;
 pub mod session;
 pub mod survey;
