@@ -10,11 +10,16 @@
 //!   Rows and columns in error messages are 1-based in that order.
 //! - Interpolation runs between cell centres, so the queryable extent is the rectangle
 //!   spanned by the outer cell centres.
+//!
+//! [`SeabedConfig`] is the serde form for a scenario's `[seabed]` table (`grid = "x.asc"`
+//! or `synthetic = { ... }`); nothing loads it yet.
 #![warn(missing_docs)]
 
 pub mod ascii;
+pub mod config;
 pub mod synthetic;
 
+pub use config::SeabedConfig;
 pub use synthetic::{Ridge, Roughness, SyntheticSeabed, Wall};
 
 /// The seabed later code queries: one kind, whatever its origin.
@@ -186,7 +191,8 @@ pub struct SeabedGrid {
 impl SeabedGrid {
     /// A grid from elevations (m, positive up) in file order: `rows_north_to_south[0]` is
     /// the northernmost row, each row west to east. `east_ll_centre_m`/`north_ll_centre_m`
-    /// place the south-west cell centre. NaN marks NODATA. `source_name` appears in errors.
+    /// place the south-west cell centre. NaN marks NODATA. `source_name` appears in errors
+    /// (which report line 0: the rows come from memory, not a file).
     pub fn from_rows(
         source_name: &str,
         east_ll_centre_m: f64,
