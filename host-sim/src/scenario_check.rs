@@ -115,20 +115,22 @@ fn check_mission(s: &Scenario) -> Result<(), String> {
     Mission::from_upload(&upload, max_speed).map_err(|e| mission_message(s, &e))?;
     stream.upload_acked();
     // Each page after the upload, as the vehicle checks it on arrival (its window aside).
-    let all = s.mission_waypoints();
     // (At a leg past every way-point the window is empty: every page fits.)
     while let Some(page) = stream.next_page(usize::MAX, 0) {
-        let first = page.first_index as usize;
-        check_waypoints(
-            all.get(first.wrapping_sub(1)),
-            first,
-            &page.waypoints,
-            max_speed,
-        )
-        .map_err(|e| mission_message(s, &e))?;
+        check_page(s, &page)?;
         stream.page_acked(&page);
     }
     Ok(())
+}
+
+/// The firmware's page check (`check_waypoints`) on `page` of `s`'s mission, with the
+/// way-point before the page as the vehicle holds it; the message names the field.
+pub fn check_page(s: &Scenario, page: &protocol::MissionPage) -> Result<(), String> {
+    let first = page.first_index as usize;
+    let all = s.mission_waypoints();
+    let previous = first.checked_sub(1).and_then(|i| all.get(i));
+    let max_speed = s.autopilot_config().max_speed_mps;
+    check_waypoints(previous, first, &page.waypoints, max_speed).map_err(|e| mission_message(s, &e))
 }
 
 fn check_speed_profile(s: &Scenario) -> Result<(), String> {

@@ -129,15 +129,9 @@ fn case_study_converges_with_damping_and_fins_30_percent_off() {
             let mut s = Scenario::case_study().unwrap();
             s.mismatch = Mismatch { damping, fin };
             let out = run_captured(&s).expect("runs");
-            let y = out
+            let (y, z) = out
                 .summary
-                .cross_track
-                .as_ref()
-                .expect("one-leg run: whole-run figures");
-            let z = out
-                .summary
-                .vertical_track
-                .as_ref()
+                .whole_run()
                 .expect("one-leg run: whole-run figures");
             let case = format!("damping x{damping}, fin x{fin}: {y:?} {z:?}");
             println!("{case}");

@@ -180,14 +180,7 @@ fn case_study_survives_5_percent_frame_loss_and_byte_corruption() {
     assert_in_limits(&commands(&out));
     drop(log);
     // Converges as the fault-free case study does (y < 0.5 m by 78.4 s, z by 101.4 s).
-    let y = sum
-        .cross_track
-        .as_ref()
-        .expect("one-leg run: whole-run figures");
-    let z = sum
-        .vertical_track
-        .as_ref()
-        .expect("one-leg run: whole-run figures");
+    let (y, z) = sum.whole_run().expect("one-leg run: whole-run figures");
     assert!(y.time_below_0_5m_s.is_some_and(|t| t <= 85.0), "{y:?}");
     assert!(z.time_below_0_5m_s.is_some_and(|t| t <= 110.0), "{z:?}");
     assert!(y.final_abs_m < 0.1 && z.final_abs_m < 0.1, "{y:?} {z:?}");
@@ -315,15 +308,9 @@ fn outage_of_2_s_enters_failsafe_then_recovers_and_converges() {
         .iter()
         .filter(|x| x.t_s > 63.0)
         .all(|x| x.mode == 2));
-    let y = out
+    let (y, z) = out
         .summary
-        .cross_track
-        .as_ref()
-        .expect("one-leg run: whole-run figures");
-    let z = out
-        .summary
-        .vertical_track
-        .as_ref()
+        .whole_run()
         .expect("one-leg run: whole-run figures");
     println!("y {y:?}\nz {z:?}");
     assert!(y.final_abs_m < 0.05 && z.final_abs_m < 0.05, "{y:?} {z:?}");
@@ -419,15 +406,9 @@ fn nan_infinite_and_out_of_range_sensor_values_never_reach_an_actuator() {
         rejected,
         "the vehicle's count"
     );
-    let y = out
+    let (y, z) = out
         .summary
-        .cross_track
-        .as_ref()
-        .expect("one-leg run: whole-run figures");
-    let z = out
-        .summary
-        .vertical_track
-        .as_ref()
+        .whole_run()
         .expect("one-leg run: whole-run figures");
     println!("y {y:?}\nz {z:?}");
     assert!(y.final_abs_m < 0.1 && z.final_abs_m < 0.1, "{y:?} {z:?}");

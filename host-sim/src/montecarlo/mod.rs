@@ -188,9 +188,9 @@ pub fn run_one(
     let s = start.scenario(base, duration_s, leg_speed_mps);
     // The leg is not completed within the run: a run always has the whole-run figures.
     let flown = run_in_process(&s, &RunOptions::default(), &mut |_| {}).and_then(|out| {
-        match (out.summary.cross_track, out.summary.vertical_track) {
-            (Some(y), Some(z)) => Ok((out, y, z)),
-            _ => Err(anyhow::anyhow!(
+        match out.summary.whole_run().map(|(y, z)| (*y, *z)) {
+            Some((y, z)) => Ok((out, y, z)),
+            None => Err(anyhow::anyhow!(
                 "the run switched legs: no whole-run figures"
             )),
         }

@@ -5,10 +5,9 @@
 use crate::link::Link;
 use crate::mission_stream::MissionStream;
 use crate::scenario::Scenario;
-use crate::scenario_check::{mission_message, tuning_refusal};
+use crate::scenario_check::{check_page, mission_message, tuning_refusal};
 use crate::session::{Session, SessionError};
 use anyhow::{anyhow, bail, Result};
-use firmware::guidance::mission_check::check_waypoints;
 use firmware::guidance::Mission;
 use firmware::model::VehicleParams;
 use firmware::Autopilot;
@@ -116,23 +115,12 @@ pub(super) fn send_page<L: Link>(
         Ok(Err(reason)) => {
             // Explained by the firmware's own page check, where it finds the fault.
             let first = page.first_index as usize;
-            let all = s.mission_waypoints();
-            let max_speed = s.autopilot_config().max_speed_mps;
             let what = format!(
                 "mission page (way-points {first}..{})",
                 first + page.waypoints.len()
             );
-            let why = check_waypoints(
-                all.get(first.wrapping_sub(1)),
-                first,
-                &page.waypoints,
-                max_speed,
-            );
-            Err(match why {
-                Err(e) => anyhow!(
-                    "vehicle refused the {what} ({reason:?}): {}",
-                    mission_message(s, &e)
-                ),
+            Err(match check_page(s, &page) {
+                Err(why) => anyhow!("vehicle refused the {what} ({reason:?}): {why}"),
                 Ok(()) => anyhow!("vehicle refused the {what}: {reason:?}"),
             })
         }

@@ -80,6 +80,13 @@ pub struct Summary {
     pub min_u_mps: f64,
 }
 
+impl Summary {
+    /// The whole-run cross-track and vertical-track figures, present on a one-leg run only.
+    pub fn whole_run(&self) -> Option<(&AxisSummary, &AxisSummary)> {
+        self.cross_track.as_ref().zip(self.vertical_track.as_ref())
+    }
+}
+
 /// Computes the [`Summary`] of a run.
 ///
 /// `samples` are in time order; `context` names the scenario and gives the desired-speed
