@@ -3,10 +3,7 @@ pub mod actuators;
 pub mod environment;
 pub mod faults;
 pub mod link;
-pub mod link_pty;
-#[cfg(unix)]
-pub mod link_serial;
-pub mod link_stream;
+pub mod live;
 pub mod mission_stream;
 pub mod montecarlo;
 pub mod planned_path;
@@ -17,6 +14,5 @@ pub mod scenario;
 pub mod scenario_check;
 pub mod seabed;
 pub mod sensors;
-pub mod session;
 pub mod survey;
 pub mod vehicle;

@@ -2,7 +2,7 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use host_sim::report::{prepare_out_dir, print_table, write_all};
-use host_sim::runner::{run_in_process, RunOptions};
+use host_sim::runner::{run_in_process_observed, RunOptions, StepObserver};
 use host_sim::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -84,6 +84,16 @@ enum Cmd {
             default_value = "firmware/boards/mps2-an386/target/thumbv7em-none-eabihf/release/mps2-an386"
         )]
         firmware: PathBuf,
+        /// Serve the run live to Foxglove (Foxglove WebSocket protocol, the channels of
+        /// run.mcap) on ADDR, default 127.0.0.1:8765; runs at --pace 1 unless --pace is given.
+        /// Give SCENARIO before it, or write --live=ADDR.
+        #[arg(long, value_name = "ADDR", num_args = 0..=1,
+              default_missing_value = host_sim::live::DEFAULT_ADDR)]
+        live: Option<std::net::SocketAddr>,
+        /// Run at X times real time (0 < X <= 10000; 1 = real time, as a vehicle flies it);
+        /// default: as fast as the link allows, or 1 with --live.
+        #[arg(long, value_name = "X")]
+        pace: Option<f64>,
     },
     /// Random starts in parallel, the paper's global-stability claim measured: writes
     /// DIR/montecarlo.json. `--shard I/N` runs one deterministic slice of the campaign;
@@ -239,6 +249,8 @@ fn run_cli() -> Result<()> {
             idle_gap_ms,
             timeout_s,
             firmware,
+            live,
+            pace,
         } => {
             anyhow::ensure!(
                 timeout_s.is_finite() && timeout_s > 0.0 && timeout_s <= 3600.0,
@@ -257,9 +269,26 @@ fn run_cli() -> Result<()> {
                 Some(p) => Scenario::load(&p)?,
                 None => Scenario::case_study()?,
             };
+            let pace = pace.or(live.map(|_| host_sim::live::DEFAULT_PACE));
+            let pacer = pace.map(host_sim::live::Pacer::new).transpose()?;
             // Everything in the scenario is checked by now; the output directory next, so
             // that nothing is simulated for a run whose results could not be written.
             prepare_out_dir(&out)?;
+            let view = match live {
+                Some(addr) => {
+                    let view = host_sim::live::LiveView::bind(addr, &s.name)?;
+                    eprintln!(
+                        "live view on ws://{} ({}): in Foxglove, Open connection, Foxglove \
+                         WebSocket",
+                        view.local_addr(),
+                        host_sim::live::SUBPROTOCOL
+                    );
+                    Some(view)
+                }
+                None => None,
+            };
+            // Paced first, so that each step is published when its time has come.
+            let mut observer = (pacer, view);
             let bar = ProgressBar::new(1000);
             bar.set_style(
                 ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed}")
@@ -274,19 +303,23 @@ fn run_cli() -> Result<()> {
             let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
             let outp = match &link {
                 LinkChoice::Pty => {
-                    let board = host_sim::link_pty::PtyLink::spawn(&firmware)?;
+                    let board = host_sim::link::pty::PtyLink::spawn(&firmware)?;
                     bar.println(format!(
                         "firmware on QEMU mps2-an386, UART0 on {}",
                         board.pty_path().display()
                     ));
-                    host_sim::runner::run(&s, board, &opts, &mut progress)?
+                    host_sim::runner::run_observed(&s, board, &opts, &mut progress, &mut observer)?
                 }
                 LinkChoice::Serial(path) => {
-                    let baud = baud.unwrap_or(host_sim::link_serial::DEFAULT_BAUD);
-                    run_serial(&s, path, baud, idle_gap_ms, &opts, &bar)?
+                    let baud = baud.unwrap_or(host_sim::link::serial::DEFAULT_BAUD);
+                    let serial = (path.as_path(), baud, idle_gap_ms);
+                    run_serial(&s, serial, &opts, &bar, &mut observer)?
                 }
-                LinkChoice::InProcess => run_in_process(&s, &opts, &mut progress)?,
+                LinkChoice::InProcess => {
+                    run_in_process_observed(&s, &opts, &mut progress, &mut observer)?
+                }
             };
+            drop(observer);
             bar.finish();
             let wall = started.elapsed().as_secs_f64();
             println!("{}", print_table(&outp.summary));
@@ -316,16 +349,18 @@ fn run_cli() -> Result<()> {
     Ok(())
 }
 
+/// The serial port, its baud rate and `--idle-gap-ms`.
+type SerialChoice<'a> = (&'a std::path::Path, u32, Option<f64>);
+
 #[cfg(unix)]
 fn run_serial(
     s: &Scenario,
-    path: &std::path::Path,
-    baud: u32,
-    idle_gap_ms: Option<f64>,
+    (path, baud, idle_gap_ms): SerialChoice<'_>,
     opts: &RunOptions,
     bar: &ProgressBar,
+    observer: &mut dyn StepObserver,
 ) -> Result<host_sim::runner::RunOutput> {
-    use host_sim::link_serial::{SerialLink, SerialOptions};
+    use host_sim::link::serial::{SerialLink, SerialOptions};
     let idle_gap = match idle_gap_ms {
         Some(ms) if ms.is_finite() && ms > 0.0 && ms <= 1000.0 => {
             Some(std::time::Duration::from_secs_f64(ms / 1000.0))
@@ -350,17 +385,16 @@ fn run_serial(
         }
     });
     let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
-    host_sim::runner::run(s, port, opts, &mut progress)
+    host_sim::runner::run_observed(s, port, opts, &mut progress, observer)
 }
 
 #[cfg(not(unix))]
 fn run_serial(
     _: &Scenario,
-    _: &std::path::Path,
-    _: u32,
-    _: Option<f64>,
+    _: SerialChoice<'_>,
     _: &RunOptions,
     _: &ProgressBar,
+    _: &mut dyn StepObserver,
 ) -> Result<host_sim::runner::RunOutput> {
     anyhow::bail!("--link serial:PATH needs a Unix host (termios)")
 }

@@ -10,8 +10,8 @@ use std::process::Command;
 
 use anyhow::{bail, ensure, Context, Result};
 use host_sim::report::mcap::{self, quaternion_from_zyx_rad, schemas, time_ns};
-use host_sim::report::{self, Sample};
-use protocol::messages::{status, Mode};
+use host_sim::report::{self, LinkStep, Sample};
+use protocol::messages::{status, LinkCounters, Mode};
 use serde_json::Value;
 
 const STEPS: usize = 25;
@@ -59,6 +59,30 @@ fn samples() -> Vec<Sample> {
                     0
                 },
                 active_leg: if i < 10 { 0 } else { 1 },
+                link: LinkStep {
+                    bytes_up: 120 + 30 * i as u64,
+                    bytes_down: 200 + 70 * i as u64,
+                    host: LinkCounters {
+                        frames_ok: 3 + i as u32,
+                        crc_errors: 1,
+                        cobs_errors: 2,
+                        decode_errors: 4,
+                        overflow_errors: 5,
+                    },
+                    vehicle: LinkCounters {
+                        frames_ok: 6 + i as u32,
+                        crc_errors: 7,
+                        cobs_errors: 8,
+                        decode_errors: 9,
+                        overflow_errors: 10,
+                    },
+                    telemetry_received: i != 0,
+                    reply_lost: i == 0,
+                    injected_lost_up: 11,
+                    injected_lost_down: 12,
+                    injected_corrupted_up: 13,
+                    injected_corrupted_down: 14,
+                },
             }
         })
         .collect()
@@ -147,6 +171,7 @@ fn run_mcap_reads_back_with_python_mcap() -> Result<()> {
         ("/sliding", schemas::SLIDING_SURFACES, STEPS),
         ("/actuators", schemas::ACTUATORS, STEPS),
         ("/mode", schemas::MODE, STEPS),
+        ("/link", schemas::LINK, STEPS),
     ];
     assert_eq!(channels.len(), expected_schema.len(), "{channels:?}");
     for (topic, name, count) in expected_schema {
@@ -156,7 +181,7 @@ fn run_mcap_reads_back_with_python_mcap() -> Result<()> {
         assert_eq!(ch["message_encoding"], "json", "{topic}");
         assert_eq!(ch["count"], count, "{topic}");
     }
-    assert_eq!(got["message_count"], 2 + 7 * STEPS);
+    assert_eq!(got["message_count"], 2 + 8 * STEPS);
 
     // One message per step on each per-step channel, at the sample's time.
     let times: Vec<u64> = samples.iter().map(|s| time_ns(s.t_s)).collect();
@@ -220,6 +245,24 @@ fn run_mcap_reads_back_with_python_mcap() -> Result<()> {
         ])
     );
 
+    let link = &first["/link"];
+    assert_eq!(link["bytes_up"], s.link.bytes_up);
+    assert_eq!(link["bytes_down"], s.link.bytes_down);
+    assert_eq!(link["host"]["frames_ok"], s.link.host.frames_ok);
+    assert_eq!(link["host"]["overflow_errors"], s.link.host.overflow_errors);
+    assert_eq!(link["vehicle"]["crc_errors"], s.link.vehicle.crc_errors);
+    assert_eq!(
+        link["vehicle"]["decode_errors"],
+        s.link.vehicle.decode_errors
+    );
+    assert_eq!(link["telemetry_received"], false);
+    assert_eq!(link["reply_lost"], true);
+    assert_eq!(link["injected_lost_up"], s.link.injected_lost_up);
+    assert_eq!(
+        link["injected_corrupted_down"],
+        s.link.injected_corrupted_down
+    );
+
     let world = &first["/tf_static"];
     assert_eq!(world["parent_frame_id"], mcap::WORLD_FRAME);
     assert_eq!(world["child_frame_id"], mcap::NED_FRAME);
@@ -252,7 +295,7 @@ fn an_empty_run_still_has_the_scene_and_every_channel() -> Result<()> {
     let path = mcap::write_run_mcap(&dir, &[], &[])?;
     let got = python_read(&path)?;
     assert_eq!(got["message_count"], 2);
-    assert_eq!(got["channels"].as_object().map(|c| c.len()), Some(9));
+    assert_eq!(got["channels"].as_object().map(|c| c.len()), Some(10));
     assert_eq!(got["channels"]["/mode"]["count"], 0);
     Ok(())
 }

@@ -97,6 +97,7 @@ fn synthetic_run() -> Vec<Sample> {
                 mode: report::mode_code(Mode::Tracking),
                 status: flags,
                 active_leg: 0,
+                ..Sample::default()
             };
             u += DT_S / 5.0 * (rpm / 140.0 - u);
             psi += DT_S * r;

@@ -1,5 +1,5 @@
 //! The firmware image on QEMU's emulated Cortex-M4F board (mps2-an386), lock-stepped over a
-//! pty (`host_sim::link_pty`), against the same firmware in-process.
+//! pty (`host_sim::link::pty`), against the same firmware in-process.
 //!
 //! Needs `qemu-system-arm` on PATH and the board image built (`cargo board`), so the tests are
 //! `#[ignore]`d in the plain `cargo test --workspace`; CI runs them with
@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant, SystemTime};
 
-use host_sim::link_pty::PtyLink;
+use host_sim::link::pty::PtyLink;
 use host_sim::runner::{run, run_in_process, RunOptions};
 use host_sim::scenario::Scenario;
 use serde_json::Value;
@@ -206,8 +206,8 @@ fn killed_qemu_is_a_clear_error_within_the_timeout() {
 #[test]
 #[ignore = "needs qemu-system-arm and `cargo board`; CI: cargo test -p integration-tests --test emulator -- --ignored"]
 fn stalled_link_puts_the_board_into_failsafe_in_board_time() {
+    use host_sim::link::session::Session;
     use host_sim::link::Link;
-    use host_sim::session::Session;
     use protocol::{Command as Cmd, HostBound, HostDecoder, Mode, ParamUpload, VehicleBound};
 
     let elf = board_image();
@@ -306,7 +306,7 @@ fn qemu_on_a_pty(elf: &Path) -> (std::process::Child, PathBuf) {
         if let Some(rest) = line.split("char device redirected to ").nth(1) {
             pty = rest.split_whitespace().next().map(PathBuf::from);
         }
-        ready |= line.contains(host_sim::link_pty::READY_LINE);
+        ready |= line.contains(host_sim::link::pty::READY_LINE);
     }
     (child, pty.unwrap())
 }
@@ -314,7 +314,7 @@ fn qemu_on_a_pty(elf: &Path) -> (std::process::Child, PathBuf) {
 #[test]
 #[ignore = "needs qemu-system-arm and `cargo board`; CI: cargo test -p integration-tests --test emulator -- --ignored"]
 fn serial_link_drives_the_board_image_like_the_pty_link() {
-    use host_sim::link_serial::{SerialLink, SerialOptions};
+    use host_sim::link::serial::{SerialLink, SerialOptions};
     let elf = board_image();
     let s = Scenario::case_study().unwrap();
     let reference = run_in_process(&s, &RunOptions::default(), &mut |_| {}).unwrap();

@@ -1,4 +1,4 @@
-//! host-sim's serial-port link (`host_sim::link_serial`, `--link serial:PATH --baud N`)
+//! host-sim's serial-port link (`host_sim::link::serial`, `--link serial:PATH --baud N`)
 //! against a board on the other end of a pseudo-terminal pair: the test opens the pty master,
 //! runs the firmware's `FirmwareLink` on a thread over it (as a board's UART loop does), and
 //! hands host-sim the slave path, so the link's termios set-up, receive thread and failure
@@ -16,11 +16,11 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 use firmware::link::FirmwareLink;
+use host_sim::link::serial::{SerialError, SerialLink, SerialOptions};
+use host_sim::link::session::SessionError;
 use host_sim::link::LinkError;
-use host_sim::link_serial::{SerialError, SerialLink, SerialOptions};
 use host_sim::runner::{firmware_link, run, run_in_process, RunOptions};
 use host_sim::scenario::Scenario;
-use host_sim::session::SessionError;
 
 /// The fake board's behaviour, switched by the test mid-run.
 const ANSWER: u8 = 0;

@@ -24,7 +24,7 @@
 
 use anyhow::{ensure, Context, Result};
 use clap::Parser;
-use host_sim::link_pty::{PtyLink, PtyOptions};
+use host_sim::link::pty::{PtyLink, PtyOptions};
 use host_sim::runner::{run, RunOptions};
 use host_sim::scenario::Scenario;
 use std::collections::BTreeMap;

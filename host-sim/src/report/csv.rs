@@ -113,6 +113,8 @@ mod tests {
             mode: i % 5,
             status: 0b10101,
             active_leg: u32::from(i),
+            // Not a CSV column.
+            ..Sample::default()
         }
     }
 

@@ -19,9 +19,12 @@
 //! # Channels
 //! `/tf_static` and `/scene` hold one message at t = 0; every other channel holds exactly one
 //! message per sample (the list is [`PER_STEP_TOPICS`], the schemas are in [`schemas`]).
+//! The live view (`crate::live`) serves the same channels, schemas and messages.
 
 mod messages;
 pub mod schemas;
+
+pub use messages::step_messages;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -43,7 +46,7 @@ pub const NED_FRAME: &str = "ned";
 pub const VEHICLE_FRAME: &str = "vehicle";
 
 /// Topics with exactly one message per sample, in the order they are written.
-pub const PER_STEP_TOPICS: [&str; 7] = [
+pub const PER_STEP_TOPICS: [&str; 8] = [
     "/tf",
     "/state",
     "/path_errors",
@@ -51,6 +54,7 @@ pub const PER_STEP_TOPICS: [&str; 7] = [
     "/sliding",
     "/actuators",
     "/mode",
+    "/link",
 ];
 /// Topics with a single message at t = 0.
 pub const ONCE_TOPICS: [&str; 2] = ["/tf_static", "/scene"];
@@ -112,6 +116,37 @@ pub fn time_ns(t_s: f64) -> u64 {
     } else {
         0
     }
+}
+
+/// A channel of the log: topic, schema name and JSON Schema.
+pub struct ChannelDef {
+    /// Topic, e.g. `/tf`.
+    pub topic: &'static str,
+    /// Schema name, e.g. `foxglove.FrameTransform`.
+    pub schema_name: &'static str,
+    /// The JSON Schema (schema encoding `jsonschema`).
+    pub schema: Value,
+}
+
+/// Every channel: [`ONCE_TOPICS`] then [`PER_STEP_TOPICS`], in that order.
+pub fn channels() -> Vec<ChannelDef> {
+    ONCE_TOPICS
+        .iter()
+        .chain(&PER_STEP_TOPICS)
+        .filter_map(|&topic| {
+            let (schema_name, schema) = schemas::for_topic(topic)?;
+            Some(ChannelDef {
+                topic,
+                schema_name,
+                schema,
+            })
+        })
+        .collect()
+}
+
+/// The `/tf_static` message: `ned` in `world` ([`NED_IN_ENU`]), at t = 0.
+pub fn static_transform() -> Value {
+    frame_transform(0, WORLD_FRAME, NED_FRAME, [0.0; 3], NED_IN_ENU)
 }
 
 /// A Foxglove `time` value.
@@ -176,7 +211,7 @@ fn line_strip(
 /// The `/scene` update: the way-point polyline (`path`) and the whole run's track (`track`,
 /// as `path.png` draws it) in `ned`, and an arrow along the vehicle's x axis (`vehicle`),
 /// locked to `vehicle` so it moves with `/tf`.
-fn scene(samples: &[Sample], waypoints_ned_m: &[[f64; 3]]) -> Value {
+pub fn scene(samples: &[Sample], waypoints_ned_m: &[[f64; 3]]) -> Value {
     let path = line_strip(waypoints_ned_m.iter().copied(), 3.0, [0.2, 0.8, 0.2]);
     let track = samples.iter().map(|s| [s.north_m, s.east_m, s.down_m]);
     let track = line_strip(track, 1.5, [0.3, 0.5, 1.0]);
@@ -222,19 +257,17 @@ fn write_mcap_file(path: &Path, samples: &[Sample], waypoints_ned_m: &[[f64; 3]]
         .library(concat!("host-sim ", env!("CARGO_PKG_VERSION")))
         .create(BufWriter::new(file))?;
     let no_metadata = BTreeMap::new();
-    let mut channel = |topic: &str| -> Result<u16> {
-        let (name, schema) = schemas::for_topic(topic).context("a topic without a schema")?;
-        let schema_id = out.add_schema(name, "jsonschema", schema.to_string().as_bytes())?;
-        Ok(out.add_channel(schema_id, topic, "json", &no_metadata)?)
-    };
-    let once: Vec<u16> = ONCE_TOPICS
-        .iter()
-        .map(|t| channel(t))
-        .collect::<Result<_>>()?;
-    let per_step: Vec<u16> = PER_STEP_TOPICS
-        .iter()
-        .map(|t| channel(t))
-        .collect::<Result<_>>()?;
+    let mut ids = Vec::new();
+    for c in channels() {
+        let schema = c.schema.to_string();
+        let schema_id = out.add_schema(c.schema_name, "jsonschema", schema.as_bytes())?;
+        ids.push(out.add_channel(schema_id, c.topic, "json", &no_metadata)?);
+    }
+    anyhow::ensure!(
+        ids.len() == ONCE_TOPICS.len() + PER_STEP_TOPICS.len(),
+        "a topic without a schema"
+    );
+    let (once, per_step) = ids.split_at(ONCE_TOPICS.len());
 
     let mut sequence = 0_u32;
     let mut write = |out: &mut ::mcap::Writer<_>, channel_id: u16, ns: u64, data: &[u8]| {
@@ -247,8 +280,12 @@ fn write_mcap_file(path: &Path, samples: &[Sample], waypoints_ned_m: &[[f64; 3]]
         };
         out.write_to_known_channel(&header, data)
     };
-    let static_tf = frame_transform(0, WORLD_FRAME, NED_FRAME, [0.0; 3], NED_IN_ENU);
-    write(&mut out, once[0], 0, &serde_json::to_vec(&static_tf)?)?;
+    write(
+        &mut out,
+        once[0],
+        0,
+        &serde_json::to_vec(&static_transform())?,
+    )?;
     write(
         &mut out,
         once[1],

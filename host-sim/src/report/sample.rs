@@ -4,7 +4,7 @@
 //! NED frame (z positive down), velocities and rates in the body frame. Each field's unit is in
 //! its name.
 
-use protocol::messages::{status, Mode};
+use protocol::messages::{status, LinkCounters, Mode};
 
 /// The state, commands and controller internals of one control step.
 ///
@@ -75,6 +75,35 @@ pub struct Sample {
     pub status: u8,
     /// Index of the active leg (way-point k to k + 1).
     pub active_leg: u32,
+    /// The link's counters after this step (`/link` in `run.mcap`; not in the CSV).
+    pub link: LinkStep,
+}
+
+/// The link's counters after one control step, all cumulative since the start of the run
+/// (handshake and uploads included), so a step's change is the difference to the one before.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LinkStep {
+    /// Bytes the host has sent to the vehicle.
+    pub bytes_up: u64,
+    /// Bytes the host has received from the vehicle.
+    pub bytes_down: u64,
+    /// The host receiver's frame counters (vehicle-to-host direction).
+    pub host: LinkCounters,
+    /// The vehicle receiver's frame counters (host-to-vehicle direction), as reported in its
+    /// latest telemetry (zero before the first).
+    pub vehicle: LinkCounters,
+    /// Whether this step's telemetry arrived.
+    pub telemetry_received: bool,
+    /// Whether this step's actuator reply was lost, so the plant held the previous command.
+    pub reply_lost: bool,
+    /// Host-to-vehicle frames lost to injected faults (`[faults]` drops and outages).
+    pub injected_lost_up: u64,
+    /// Vehicle-to-host frames lost to injected faults.
+    pub injected_lost_down: u64,
+    /// Host-to-vehicle frame copies delivered with injected corruption.
+    pub injected_corrupted_up: u64,
+    /// Vehicle-to-host frame copies delivered with injected corruption.
+    pub injected_corrupted_down: u64,
 }
 
 impl Sample {

@@ -5,13 +5,13 @@
 mod uploads;
 
 use crate::faults::{FaultLink, FaultStats, SensorFaults};
+use crate::link::session::{Capture, Session, SessionError};
 use crate::link::{InProcessLink, Link};
 use crate::plant::{kinematics::wrap_angle, Plant, State};
-use crate::report::{mode_code, summarize, ActuatorLimits, RunContext, Sample, Summary};
+use crate::report::{mode_code, summarize, ActuatorLimits, LinkStep, RunContext, Sample, Summary};
 use crate::scenario::Scenario;
 use crate::scenario_check::tuning_refusal;
 use crate::sensors::{time_ms, SensorModel};
-use crate::session::{Capture, Session, SessionError};
 use anyhow::{anyhow, Context, Result};
 use firmware::guidance::LegFrame;
 use firmware::link::FirmwareLink;
@@ -88,6 +88,44 @@ pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
     Ok(InProcessLink::new(firmware_link(s)?))
 }
 
+/// Sees a run as it goes: the live view and the pacing to wall-clock time
+/// (`crate::live`) are observers. An error from an observer ends the run.
+pub trait StepObserver {
+    /// Called once, after the handshake and the uploads, before the first step.
+    fn start(&mut self, _context: &RunContext) -> Result<()> {
+        Ok(())
+    }
+    /// Called with each step's sample, before the plant integrates the step.
+    fn step(&mut self, _sample: &Sample) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// No observer.
+impl StepObserver for () {}
+
+/// The observer if there is one.
+impl<T: StepObserver> StepObserver for Option<T> {
+    fn start(&mut self, context: &RunContext) -> Result<()> {
+        self.as_mut().map_or(Ok(()), |o| o.start(context))
+    }
+    fn step(&mut self, sample: &Sample) -> Result<()> {
+        self.as_mut().map_or(Ok(()), |o| o.step(sample))
+    }
+}
+
+/// Both observers, the first one first.
+impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
+    fn start(&mut self, context: &RunContext) -> Result<()> {
+        self.0.start(context)?;
+        self.1.start(context)
+    }
+    fn step(&mut self, sample: &Sample) -> Result<()> {
+        self.0.step(sample)?;
+        self.1.step(sample)
+    }
+}
+
 /// Runs a scenario against the firmware in this process. The in-process firmware answers
 /// synchronously (a reply is in the pipe when `send` returns), so the reply timeout is zero:
 /// a reply lost to an injected fault costs no wall time.
@@ -96,11 +134,21 @@ pub fn run_in_process(
     opts: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunOutput> {
+    run_in_process_observed(s, opts, progress, &mut ())
+}
+
+/// [`run_in_process`] with an observer of every step.
+pub fn run_in_process_observed(
+    s: &Scenario,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(f64),
+    observer: &mut dyn StepObserver,
+) -> Result<RunOutput> {
     let opts = RunOptions {
         timeout: Duration::ZERO,
         ..*opts
     };
-    run(s, in_process_link(s)?, &opts, progress)
+    run_observed(s, in_process_link(s)?, &opts, progress, observer)
 }
 
 /// Runs a scenario over any link, with the scenario's `[faults]` injected between the
@@ -112,6 +160,17 @@ pub fn run<L: Link>(
     link: L,
     opts: &RunOptions,
     progress: &mut dyn FnMut(f64),
+) -> Result<RunOutput> {
+    run_observed(s, link, opts, progress, &mut ())
+}
+
+/// [`run`] with an observer of every step.
+pub fn run_observed<L: Link>(
+    s: &Scenario,
+    link: L,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(f64),
+    observer: &mut dyn StepObserver,
 ) -> Result<RunOutput> {
     let (nominal, truth) = vehicles(s)?;
     let i = &s.initial;
@@ -141,7 +200,6 @@ pub fn run<L: Link>(
     let mut session = Session::new(link, opts.timeout, opts.capture);
 
     // Handshake and uploads: each must be acked before the run starts.
-    // Handshake and uploads: each must be acked before the run starts.
     let mut mission = uploads::start(&mut session, s, nominal)?;
     let cfg = s.autopilot_config();
 
@@ -164,6 +222,25 @@ pub fn run<L: Link>(
     let mut last_tel = None;
     let mut last_cmd: Option<protocol::ActuatorCommand> = None;
     let mut held = Vec::new();
+    let context = RunContext {
+        scenario_name: s.name.clone(),
+        scenario_path: s.source_path.as_ref().map(|p| p.display().to_string()),
+        speed_steps: s.speed_steps(),
+        path: crate::planned_path::planned_path(
+            &waypoints,
+            &s.mission
+                .waypoints
+                .iter()
+                .map(|w| w.speed_mps)
+                .collect::<Vec<_>>(),
+            &firmware::guidance::TurnLimits::from_config(&s.autopilot_config()),
+        ),
+        actuator_limits: ActuatorLimits {
+            rpm_max: f64::from(truth.actuation.rpm_max),
+            rudder_max_rad: f64::from(truth.actuation.rudder_max_rad),
+        },
+    };
+    observer.start(&context)?;
     session.link_mut().activate();
     for k in 0..steps {
         let t = k as f64 * dt;
@@ -197,8 +274,8 @@ pub fn run<L: Link>(
         let seq = u32::try_from(k + 1).context("sequence number overflow")?;
         let mut frame = sensors.measure(seq, t, plant.state(), &plant.current_ned());
         sensor_faults.apply(&mut frame);
-        let (cmd, tel) = match session.exchange(&frame) {
-            Ok(r) => r,
+        let (cmd, tel, reply_lost) = match session.exchange(&frame) {
+            Ok((cmd, tel)) => (cmd, tel, false),
             Err(SessionError::Timeout { .. }) if tolerate => {
                 held.push(t);
                 let prev = last_cmd.unwrap_or(protocol::ActuatorCommand {
@@ -209,7 +286,7 @@ pub fn run<L: Link>(
                     mode: Mode::Armed,
                     status: 0,
                 });
-                (prev, None)
+                (prev, None, true)
             }
             Err(e) => return Err(e.into()),
         };
@@ -222,7 +299,12 @@ pub fn run<L: Link>(
         let leg = last_tel
             .as_ref()
             .map_or(0, |t| usize::try_from(t.active_leg).unwrap_or(usize::MAX));
-        samples.push(sample(t, &state, &plant, &cmd, tel.as_ref(), leg, &legs));
+        let step = Sample {
+            link: link_step(&mut session, &last_tel, tel.is_some(), reply_lost),
+            ..sample(t, &state, &plant, &cmd, tel.as_ref(), leg, &legs)
+        };
+        observer.step(&step)?;
+        samples.push(step);
         plant.step(&(&cmd).into(), dt)?;
         if k % 50 == 0 {
             progress(t / s.duration_s);
@@ -231,7 +313,7 @@ pub fn run<L: Link>(
             break;
         }
     }
-    // Shut the vehicle down so an emulated board exits (host_sim::link_pty); acked like any
+    // Shut the vehicle down so an emulated board exits (host_sim::link::pty); acked like any
     // command, so the summary is only produced when the vehicle was alive to the end.
     match session.command(Command::Shutdown) {
         // Lost to an injected fault: the run itself is complete.
@@ -239,24 +321,6 @@ pub fn run<L: Link>(
         r => r?.map_err(|r| anyhow::anyhow!("shutdown refused: {r:?}"))?,
     }
     progress(1.0);
-    let context = RunContext {
-        scenario_name: s.name.clone(),
-        scenario_path: s.source_path.as_ref().map(|p| p.display().to_string()),
-        speed_steps: s.speed_steps(),
-        path: crate::planned_path::planned_path(
-            &waypoints,
-            &s.mission
-                .waypoints
-                .iter()
-                .map(|w| w.speed_mps)
-                .collect::<Vec<_>>(),
-            &firmware::guidance::TurnLimits::from_config(&s.autopilot_config()),
-        ),
-        actuator_limits: ActuatorLimits {
-            rpm_max: f64::from(truth.actuation.rpm_max),
-            rudder_max_rad: f64::from(truth.actuation.rudder_max_rad),
-        },
-    };
     let summary = summarize(&samples, &context);
     let (up, down) = session.link_mut().stats();
     let fault_stats = FaultStats {
@@ -275,6 +339,30 @@ pub fn run<L: Link>(
         capture: session.take_capture(),
         last_telemetry: last_tel,
     })
+}
+
+/// The link's counters after a step (`last_tel` is the latest telemetry received).
+fn link_step<L: Link>(
+    session: &mut Session<FaultLink<L>>,
+    last_tel: &Option<Telemetry>,
+    telemetry_received: bool,
+    reply_lost: bool,
+) -> LinkStep {
+    let (bytes_up, bytes_down) = session.byte_counts();
+    let host = session.counters();
+    let (up, down) = session.link_mut().stats();
+    LinkStep {
+        bytes_up,
+        bytes_down,
+        host,
+        vehicle: last_tel.as_ref().map(|t| t.link).unwrap_or_default(),
+        telemetry_received,
+        reply_lost,
+        injected_lost_up: up.dropped + up.outage_lost,
+        injected_lost_down: down.dropped + down.outage_lost,
+        injected_corrupted_up: up.corrupted,
+        injected_corrupted_down: down.corrupted,
+    }
 }
 
 fn sample(
@@ -327,5 +415,6 @@ fn sample(
         mode: mode_code(cmd.mode),
         status: cmd.status,
         active_leg: u32::try_from(leg_index).unwrap_or(u32::MAX),
+        link: LinkStep::default(),
     }
 }

@@ -2,11 +2,11 @@
 //! pages sent while the run goes (protocol SPEC.md section 5.3). A refusal is explained by
 //! running the firmware's own validator on the refused request.
 
+use crate::link::session::{Session, SessionError};
 use crate::link::Link;
 use crate::mission_stream::MissionStream;
 use crate::scenario::Scenario;
 use crate::scenario_check::{check_page, mission_message, tuning_refusal};
-use crate::session::{Session, SessionError};
 use anyhow::{anyhow, bail, Result};
 use firmware::guidance::Mission;
 use firmware::model::VehicleParams;

@@ -6,6 +6,7 @@ use serde::Serialize;
 use super::{frame_transform, quaternion_from_zyx_rad, status_flag_names, time_ns};
 use super::{NED_FRAME, VEHICLE_FRAME};
 use crate::report::sample::{mode_name, Sample};
+use protocol::LinkCounters;
 
 /// `auv.VehicleState`: pose and body velocities (the CSV's state columns).
 #[derive(Serialize)]
@@ -68,8 +69,45 @@ struct ModeMsg {
     status_flags: Vec<&'static str>,
 }
 
-/// The per-step messages of one sample, in [`PER_STEP_TOPICS`] order, as JSON.
-pub(super) fn step_messages(s: &Sample) -> Result<[Vec<u8>; 7]> {
+/// The receiver counters inside `auv.Link`.
+#[derive(Serialize)]
+struct Counters {
+    frames_ok: u32,
+    crc_errors: u32,
+    cobs_errors: u32,
+    decode_errors: u32,
+    overflow_errors: u32,
+}
+
+impl From<LinkCounters> for Counters {
+    fn from(c: LinkCounters) -> Self {
+        Self {
+            frames_ok: c.frames_ok,
+            crc_errors: c.crc_errors,
+            cobs_errors: c.cobs_errors,
+            decode_errors: c.decode_errors,
+            overflow_errors: c.overflow_errors,
+        }
+    }
+}
+
+/// `auv.Link`: the link counters after the step ([`crate::report::LinkStep`]).
+#[derive(Serialize)]
+struct Link {
+    bytes_up: u64,
+    bytes_down: u64,
+    host: Counters,
+    vehicle: Counters,
+    telemetry_received: bool,
+    reply_lost: bool,
+    injected_lost_up: u64,
+    injected_lost_down: u64,
+    injected_corrupted_up: u64,
+    injected_corrupted_down: u64,
+}
+
+/// The per-step messages of one sample, in [`super::PER_STEP_TOPICS`] order, as JSON.
+pub fn step_messages(s: &Sample) -> Result<[Vec<u8>; super::PER_STEP_TOPICS.len()]> {
     let ns = time_ns(s.t_s);
     let q = quaternion_from_zyx_rad(s.roll_rad, s.pitch_rad, s.yaw_rad);
     let position = [s.north_m, s.east_m, s.down_m];
@@ -117,6 +155,18 @@ pub(super) fn step_messages(s: &Sample) -> Result<[Vec<u8>; 7]> {
             mode_code: s.mode,
             status_bits: s.status,
             status_flags: status_flag_names(s.status),
+        })?,
+        serde_json::to_vec(&Link {
+            bytes_up: s.link.bytes_up,
+            bytes_down: s.link.bytes_down,
+            host: s.link.host.into(),
+            vehicle: s.link.vehicle.into(),
+            telemetry_received: s.link.telemetry_received,
+            reply_lost: s.link.reply_lost,
+            injected_lost_up: s.link.injected_lost_up,
+            injected_lost_down: s.link.injected_lost_down,
+            injected_corrupted_up: s.link.injected_corrupted_up,
+            injected_corrupted_down: s.link.injected_corrupted_down,
         })?,
     ])
 }

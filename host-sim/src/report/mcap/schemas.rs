@@ -19,6 +19,8 @@ pub const SLIDING_SURFACES: &str = "auv.SlidingSurfaces";
 pub const ACTUATORS: &str = "auv.Actuators";
 /// Schema name of `/mode`.
 pub const MODE: &str = "auv.Mode";
+/// Schema name of `/link`.
+pub const LINK: &str = "auv.Link";
 /// Foxglove's transform schema, on `/tf` and `/tf_static`.
 pub const FRAME_TRANSFORM: &str = "foxglove.FrameTransform";
 /// Foxglove's 3-D scene schema, on `/scene`.
@@ -132,7 +134,62 @@ pub fn for_topic(topic: &str) -> Option<(&'static str, Value)> {
                 "required": ["mode", "mode_code", "status_bits", "status_flags"]
             }),
         ),
+        "/link" => (LINK, link()),
         _ => return None,
+    })
+}
+
+/// `auv.Link`: the link's counters after the step, cumulative since the start of the run.
+fn link() -> Value {
+    let count = |d: &str| json!({ "type": "integer", "minimum": 0, "description": d });
+    let flag = |d: &str| json!({ "type": "boolean", "description": d });
+    let counters = |title: &str, d: &str| {
+        let mut c = json!({
+            "title": title,
+            "description": d,
+            "type": "object",
+            "properties": {
+                "frames_ok": count("Frames decoded and accepted"),
+                "crc_errors": count("Frames dropped: CRC mismatch"),
+                "cobs_errors": count("Frames dropped: invalid COBS encoding"),
+                "decode_errors": count("Frames dropped: CRC good, payload not a valid message"),
+                "overflow_errors": count("Frames dropped: longer than the receive buffer"),
+            },
+        });
+        c["required"] = json!([
+            "frames_ok",
+            "crc_errors",
+            "cobs_errors",
+            "decode_errors",
+            "overflow_errors"
+        ]);
+        c
+    };
+    json!({
+        "title": LINK,
+        "description": "Link counters after the step, cumulative since the start of the run \
+                        (handshake and uploads included)",
+        "type": "object",
+        "properties": {
+            "bytes_up": count("Bytes sent by the host to the vehicle"),
+            "bytes_down": count("Bytes received by the host from the vehicle"),
+            "host": counters("auv.LinkCounters", "The host receiver (vehicle-to-host frames)"),
+            "vehicle": counters(
+                "auv.LinkCounters",
+                "The vehicle receiver (host-to-vehicle frames), from its latest telemetry",
+            ),
+            "telemetry_received": flag("This step's telemetry arrived"),
+            "reply_lost": flag("This step's actuator reply was lost; the plant held the previous command"),
+            "injected_lost_up": count("Host-to-vehicle frames lost to injected faults"),
+            "injected_lost_down": count("Vehicle-to-host frames lost to injected faults"),
+            "injected_corrupted_up": count("Host-to-vehicle frame copies corrupted by injected faults"),
+            "injected_corrupted_down": count("Vehicle-to-host frame copies corrupted by injected faults"),
+        },
+        "required": [
+            "bytes_up", "bytes_down", "host", "vehicle", "telemetry_received", "reply_lost",
+            "injected_lost_up", "injected_lost_down", "injected_corrupted_up",
+            "injected_corrupted_down"
+        ]
     })
 }
 

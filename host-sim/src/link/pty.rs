@@ -8,7 +8,7 @@
 //!   ([`READY_LINE`]) before returning, so the first request does not race the board's boot
 //!   (gain synthesis). QEMU sets the pty to raw mode itself (`qemu_openpty_raw`), so no
 //!   termios call is needed and std suffices.
-//! - **Receive.** [`crate::link_stream::StreamRx`] (shared with the serial-port link): a
+//! - **Receive.** [`crate::link::stream::StreamRx`] (shared with the serial-port link): a
 //!   reader thread on the pty, bursts ended by [`IDLE_GAP`], and a check every
 //!   [`EXIT_POLL`] that QEMU is alive, so a dead QEMU is noticed even if the pty stays quiet.
 //!   The emulated UART writes one byte per syscall, which is why the burst logic matters here.
@@ -23,9 +23,9 @@
 //! opened pty within up to 1 s; the heartbeat timeout covers it), but the pty is what a real
 //! serial port looks like to host-sim, which is the point of this link.
 
+use crate::link::stream::StreamRx;
+pub use crate::link::stream::EXIT_POLL;
 use crate::link::{Link, LinkError};
-use crate::link_stream::StreamRx;
-pub use crate::link_stream::EXIT_POLL;
 use std::ffi::OsString;
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, Read, Write};

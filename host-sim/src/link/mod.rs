@@ -1,8 +1,16 @@
 //! Host-side links to the autopilot: the byte transport under the lock-step runner.
 //!
-//! A [`Link`] moves raw bytes; framing lives in [`crate::session`]. The in-process link runs
-//! the real firmware `FirmwareLink` over a pair of byte pipes that implement
+//! A [`Link`] moves raw bytes; framing lives in [`session`]. The in-process link runs the
+//! real firmware `FirmwareLink` over a pair of byte pipes that implement
 //! `embedded_io::Read + Write`, so every byte crosses the same protocol code as on a board.
+//! The other links: [`pty`] (the emulated board under QEMU), [`serial`] (a board on a serial
+//! port, Unix only), both reading through [`stream`].
+
+pub mod pty;
+#[cfg(unix)]
+pub mod serial;
+pub mod session;
+pub mod stream;
 
 use firmware::link::FirmwareLink;
 use std::collections::VecDeque;

@@ -11,7 +11,7 @@
 //!   back after `tcsetattr`, since a driver may accept the call and keep its old rate.
 //!   `O_NONBLOCK` is then cleared and both queues are flushed, so bytes from before the run
 //!   are not taken for replies.
-//! - **Receive.** [`crate::link_stream::StreamRx`], as the pty link: a reader thread and
+//! - **Receive.** [`crate::link::stream::StreamRx`], as the pty link: a reader thread and
 //!   bursts ended by an idle gap, here at least [`IDLE_GAP_CHARS`] character times at the
 //!   baud rate (a USB adapter delivers a step's reply in several packets). Adapters with a
 //!   latency timer (FTDI: 16 ms by default, `/sys/bus/usb-serial/devices/ttyUSB0/latency_timer`)
@@ -25,8 +25,8 @@
 //!   rate at the scenario's loop rate (8N1: [`BITS_PER_BYTE_8N1`] bits per byte), from the
 //!   protocol's worst-case frame sizes.
 
+use crate::link::stream::StreamRx;
 use crate::link::{Link, LinkError};
-use crate::link_stream::StreamRx;
 use std::fs::File;
 use std::io::{Read, Write};
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
@@ -45,7 +45,7 @@ pub const STEP_BYTES_DOWN: usize = protocol::MAX_ACTUATOR_FRAME + protocol::MAX_
 /// Character times of silence that end a received burst (module docs).
 pub const IDLE_GAP_CHARS: u32 = 32;
 /// Shortest burst idle gap, whatever the baud rate.
-pub const MIN_IDLE_GAP: Duration = crate::link_pty::IDLE_GAP;
+pub const MIN_IDLE_GAP: Duration = crate::link::pty::IDLE_GAP;
 /// Default baud rate (`--baud`).
 pub const DEFAULT_BAUD: u32 = 115_200;
 
