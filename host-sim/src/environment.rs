@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 /// time_constant_s = 300.0
 /// seed = 7
 /// ```
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CurrentConfig {
     /// Mean current velocity over ground (north, east, down), m/s; default zero.
@@ -49,7 +49,7 @@ pub struct CurrentConfig {
 }
 
 /// Time variation of the current about its mean.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
 pub enum CurrentVariation {
     /// Constant current.

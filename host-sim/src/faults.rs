@@ -39,7 +39,7 @@ use std::collections::VecDeque;
 use std::time::Duration;
 
 /// Link faults of one direction (serde; all fields default to zero = no fault).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct DirectionFaults {
     /// Probability that a frame is lost, [0, 1].
@@ -64,7 +64,7 @@ impl DirectionFaults {
 }
 
 /// Sensor faults applied to each frame before it is sent (serde; default none).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorFaultConfig {
     /// Probability per frame that one random value becomes NaN, [0, 1].
@@ -102,7 +102,7 @@ impl Default for SensorFaultConfig {
 }
 
 /// The `[faults]` section of a scenario (serde; default: no faults).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FaultConfig {
     /// RNG seed (ChaCha8).

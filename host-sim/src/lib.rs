@@ -2,6 +2,7 @@
 pub mod actuators;
 pub mod environment;
 pub mod faults;
+pub mod formats;
 pub mod link;
 pub mod live;
 pub mod mission_stream;

@@ -17,82 +17,86 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// Initial plant state.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InitialState {
-    /// Position (north, east, down), m.
+    /// Position (north, east, down), m, local NED frame (finite).
     pub position_ned_m: [f64; 3],
-    /// Attitude (roll, pitch, yaw), rad.
+    /// Attitude (roll, pitch, yaw), rad, zyx Euler angles (finite; pitch in (-pi/2, pi/2)).
     #[serde(default)]
     pub attitude_rad: [f64; 3],
-    /// Body velocity (u, v, w), m/s.
+    /// Body velocity (u, v, w), m/s (finite).
     #[serde(default)]
     pub velocity_body_mps: [f64; 3],
 }
 
 /// One mission way-point.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WaypointConfig {
-    /// Position (north, east, down), m.
+    /// Position (north, east, down), m, local NED frame (finite; down within the vehicle's
+    /// depth limit).
     pub position_ned_m: [f64; 3],
-    /// Speed on the leg ending here, m/s, (0, max]. The first way-point ends no leg: its
+    /// Speed on the leg ending here, m/s, (0, the vehicle's top speed]. The first way-point ends no leg: its
     /// speed is only checked finite (as the firmware does) and is not used.
     pub speed_mps: f64,
 }
 
 /// The mission uploaded at start: either `waypoints` or a `[mission.survey]` pattern (which
 /// the loader expands into `waypoints`), not both.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MissionConfig {
-    /// Horizontal look-ahead Delta_y, m.
+    /// Horizontal look-ahead Delta_y of eq. (9), m (> 0).
     pub lookahead_horizontal_m: f64,
-    /// Vertical look-ahead Delta_z, m.
+    /// Vertical look-ahead Delta_z of eq. (8), m (> 0).
     pub lookahead_vertical_m: f64,
-    /// Sphere-of-acceptance radius, m.
+    /// Sphere-of-acceptance radius: a way-point is reached within this distance, m (> 0).
     pub acceptance_radius_m: f64,
     /// Way-points (any number: streamed to the vehicle in pages; never truncated).
     #[serde(default)]
     pub waypoints: Vec<WaypointConfig>,
-    /// A survey pattern that expands to the way-points (`crate::survey`).
+    /// A lawnmower survey pattern that expands to the way-points (instead of `waypoints`).
     #[serde(default)]
     pub survey: Option<crate::survey::SurveyConfig>,
 }
 
 /// A speed command at a given time (sent as `Command::SetSpeed`).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedStep {
-    /// Simulated time at which the command is sent, s.
+    /// Simulated time at which the command is sent, s, [0, duration_s), increasing.
     pub t_s: f64,
-    /// Desired surge speed, m/s.
+    /// Desired surge speed, m/s, (0, the vehicle's top speed].
     pub speed_mps: f64,
 }
 
 /// A complete scenario.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// Short name.
+    /// Short name (reports and plots carry it).
     pub name: String,
     /// What the scenario shows.
     #[serde(default)]
     pub description: String,
-    /// Vehicle file, relative to the scenario file (or absolute).
+    /// Vehicle file (the nominal model the firmware is given), relative to the scenario file
+    /// or absolute.
     pub vehicle: PathBuf,
-    /// Truth-plant form.
+    /// Truth-plant form: `"realistic"` (speed-dependent lift) or `"paper_form"` (the paper's
+    /// constant coefficients).
     #[serde(default)]
     pub plant_form: PlantForm,
-    /// Truth plant differs from the firmware's nominal model by these factors.
+    /// Truth plant differs from the firmware's nominal model by these factors (default: no
+    /// mismatch).
     #[serde(default)]
     pub mismatch: Mismatch,
-    /// Simulated duration, s.
+    /// Simulated duration, s, (0, 1e6]; the run also ends when the mission completes.
     pub duration_s: f64,
-    /// Control (sensor-frame) rate, Hz; default 10 (see firmware `AutopilotConfig`).
+    /// Control (sensor-frame) rate, Hz, [2, 100]; default 10.
     #[serde(default = "default_rate")]
     pub control_rate_hz: f64,
-    /// Plant integrator.
+    /// Plant integrator (default: 5 RK4 sub-steps per control period).
     #[serde(default)]
     pub integrator: IntegratorConfig,
     /// Initial state.
@@ -103,14 +107,15 @@ pub struct Scenario {
     /// (0, max] (a speed of 0, which the firmware reads as "clear the override", is refused).
     #[serde(default)]
     pub speed_profile: Vec<SpeedStep>,
-    /// Ocean current.
+    /// Ocean current (default: none).
     #[serde(default)]
     pub current: CurrentConfig,
-    /// Sensor errors.
+    /// Sensor errors (default: ideal sensors).
     #[serde(default)]
     pub sensors: SensorConfig,
     /// Controller tuning uploaded at start (default: the firmware's `DEFAULT_TUNING`).
     #[serde(default)]
+    #[schemars(with = "Option<crate::formats::remote::TuningDef>")]
     pub tuning: Option<ControllerTuning>,
     /// Injected link and sensor faults (default: none).
     #[serde(default)]

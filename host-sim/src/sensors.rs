@@ -34,7 +34,7 @@ use crate::plant::State;
 pub const MAX_LATENCY_PERIODS: u32 = 1000;
 
 /// Error model of one 3-axis channel (serde; all fields default to zero = ideal).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ChannelConfig {
     /// White-noise standard deviation per axis, channel units (>= 0).
@@ -53,7 +53,7 @@ pub struct ChannelConfig {
 /// position = { noise_std = [0.5, 0.5, 0.1], latency_periods = 2 }
 /// attitude = { bias = [0.0, 0.005, 0.0] }
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorConfig {
     /// RNG seed (ChaCha8).

@@ -30,7 +30,7 @@ pub const WAYPOINTS_PER_LINE: usize = 2;
 pub const MAX_LINES: u32 = 10_000;
 
 /// The side the pattern steps to after the first line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum TurnSide {
     /// Clockwise from the line direction (seen from above).
@@ -40,7 +40,7 @@ pub enum TurnSide {
 }
 
 /// A lawnmower pattern (module doc).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SurveyConfig {
     /// Start of the first line (north, east), m.
@@ -51,7 +51,7 @@ pub struct SurveyConfig {
     pub line_length_m: f64,
     /// Distance between neighbouring lines, m (> 0).
     pub line_spacing_m: f64,
-    /// Number of lines, 1..=[`MAX_LINES`].
+    /// Number of lines, 1..=10000 (`MAX_LINES`).
     pub lines: u32,
     /// Depth of every way-point, m, [0, the vehicle's depth limit].
     pub depth_m: f64,

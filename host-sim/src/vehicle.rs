@@ -46,7 +46,9 @@ pub fn hugin_1000() -> Result<VehicleParams, VehicleError> {
 /// How the truth plant evaluates hull lift and fin forces.
 ///
 /// Scenario TOML spelling: `"realistic"` or `"paper_form"`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantForm {
     /// Speed-dependent (physically right): hull lift ~ |u_r|, fin force = fin angle of attack
@@ -214,7 +216,7 @@ fn field_value(params: &VehicleParams, dotted: &str) -> Option<f32> {
 
 /// Model-mismatch factors: a "truth" vehicle that differs from the one the controller was
 /// designed for. Factors multiply; 1.0 leaves the parameter unchanged.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Mismatch {
     /// Multiplies every damping coefficient: d11, d1u, d44, hull lift and its moment, and the

@@ -120,10 +120,10 @@ pub fn rk4_step(state: &State, h: f64, mut f: impl FnMut(usize, &State) -> State
 pub const MAX_SUBSTEPS: u32 = 1000;
 
 /// Integrator settings (serde; scenario files may embed it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct IntegratorConfig {
-    /// RK4 sub-steps per control period (1..=1000; default 5, module doc).
+    /// RK4 sub-steps per control period (1..=1000; default 5).
     pub substeps: u32,
 }
 
