@@ -296,3 +296,72 @@ fn stalled_far_end_is_reported_within_the_timeout() {
     );
     board.finish();
 }
+
+/// The settings of the port as the kernel holds them, read through a second descriptor of
+/// the same pty slave (root may open it despite `TIOCEXCL`; anyone may read the flag).
+fn port_settings(path: &std::path::Path) -> Option<(libc::termios, libc::c_int)> {
+    use std::os::fd::AsRawFd;
+    use std::os::unix::fs::OpenOptionsExt;
+    let f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .custom_flags(libc::O_NOCTTY | libc::O_NONBLOCK)
+        .open(path)
+        .ok()?;
+    // SAFETY: tcgetattr fills the plain C struct; TIOCGEXCL writes one int.
+    unsafe {
+        let mut tio: libc::termios = std::mem::zeroed();
+        assert_eq!(libc::tcgetattr(f.as_raw_fd(), &mut tio), 0, "tcgetattr");
+        let mut excl: libc::c_int = -1;
+        assert_eq!(libc::ioctl(f.as_raw_fd(), libc::TIOCGEXCL, &mut excl), 0, "TIOCGEXCL");
+        Some((tio, excl))
+    }
+}
+
+#[test]
+fn the_port_is_held_exclusively_raw_8n1_at_the_baud_read_back() {
+    let (_master, slave) = pty_pair();
+    let link = SerialLink::open(
+        &slave,
+        &SerialOptions {
+            baud: 38_400,
+            idle_gap: None,
+        },
+    )
+    .expect("open the pty slave");
+    assert_eq!(link.baud(), 38_400);
+    match port_settings(&slave) {
+        // Not root: TIOCEXCL refused the second open, which is the point.
+        None => {}
+        Some((tio, excl)) => {
+            assert_eq!(excl, 1, "TIOCEXCL is set");
+            // SAFETY: reads fields of a filled struct.
+            let (ispeed, ospeed) = unsafe { (libc::cfgetispeed(&tio), libc::cfgetospeed(&tio)) };
+            assert_eq!((ispeed, ospeed), (libc::B38400, libc::B38400));
+            assert_eq!(tio.c_cflag & libc::CSIZE, libc::CS8);
+            assert_eq!(tio.c_cflag & (libc::PARENB | libc::CSTOPB | libc::CRTSCTS), 0);
+            assert_ne!(tio.c_cflag & (libc::CLOCAL | libc::CREAD), 0);
+            assert_eq!(tio.c_lflag & (libc::ICANON | libc::ECHO | libc::ISIG), 0);
+            assert_eq!(tio.c_iflag & (libc::IXON | libc::IXOFF | libc::ICRNL), 0);
+            assert_eq!(tio.c_oflag & libc::OPOST, 0);
+            assert_eq!((tio.c_cc[libc::VMIN], tio.c_cc[libc::VTIME]), (1, 0));
+        }
+    }
+}
+
+#[test]
+fn a_second_open_of_a_held_port_is_refused_unless_root() {
+    let (_master, slave) = pty_pair();
+    let _first = SerialLink::open(&slave, &SerialOptions::default()).expect("first open");
+    // SAFETY: geteuid has no preconditions.
+    let root = unsafe { libc::geteuid() } == 0;
+    match SerialLink::open(&slave, &SerialOptions::default()) {
+        Err(SerialError::Open { source, hint, .. }) => {
+            assert_eq!(source.raw_os_error(), Some(libc::EBUSY), "{source}");
+            assert!(hint.contains("exclusively"), "{hint}");
+        }
+        Err(e) => panic!("expected EBUSY, got {e}"),
+        // Root bypasses TIOCEXCL (the read-back test checks the flag instead).
+        Ok(_) => assert!(root, "a second open succeeded"),
+    }
+}
