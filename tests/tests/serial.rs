@@ -313,7 +313,11 @@ fn port_settings(path: &std::path::Path) -> Option<(libc::termios, libc::c_int)>
         let mut tio: libc::termios = std::mem::zeroed();
         assert_eq!(libc::tcgetattr(f.as_raw_fd(), &mut tio), 0, "tcgetattr");
         let mut excl: libc::c_int = -1;
-        assert_eq!(libc::ioctl(f.as_raw_fd(), libc::TIOCGEXCL, &mut excl), 0, "TIOCGEXCL");
+        assert_eq!(
+            libc::ioctl(f.as_raw_fd(), libc::TIOCGEXCL, &mut excl),
+            0,
+            "TIOCGEXCL"
+        );
         Some((tio, excl))
     }
 }
@@ -339,7 +343,10 @@ fn the_port_is_held_exclusively_raw_8n1_at_the_baud_read_back() {
             let (ispeed, ospeed) = unsafe { (libc::cfgetispeed(&tio), libc::cfgetospeed(&tio)) };
             assert_eq!((ispeed, ospeed), (libc::B38400, libc::B38400));
             assert_eq!(tio.c_cflag & libc::CSIZE, libc::CS8);
-            assert_eq!(tio.c_cflag & (libc::PARENB | libc::CSTOPB | libc::CRTSCTS), 0);
+            assert_eq!(
+                tio.c_cflag & (libc::PARENB | libc::CSTOPB | libc::CRTSCTS),
+                0
+            );
             assert_ne!(tio.c_cflag & (libc::CLOCAL | libc::CREAD), 0);
             assert_eq!(tio.c_lflag & (libc::ICANON | libc::ECHO | libc::ISIG), 0);
             assert_eq!(tio.c_iflag & (libc::IXON | libc::IXOFF | libc::ICRNL), 0);

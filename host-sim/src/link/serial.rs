@@ -27,10 +27,17 @@
 
 use crate::link::stream::StreamRx;
 use crate::link::{Link, LinkError};
+use nix::errno::Errno;
+use nix::fcntl::{fcntl, FcntlArg, OFlag};
+use nix::poll::{poll, PollFd, PollFlags};
+use nix::sys::stat::Mode;
+use nix::sys::termios::{
+    cfgetispeed, cfgetospeed, cfmakeraw, cfsetspeed, tcflush, tcgetattr, tcsetattr, BaudRate,
+    ControlFlags, FlushArg, InputFlags, LocalFlags, SetArg, SpecialCharacterIndices,
+};
 use std::fs::File;
 use std::io::{Read, Write};
-use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
-use std::os::unix::ffi::OsStrExt;
+use std::os::fd::{AsFd, AsRawFd, OwnedFd};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -49,35 +56,35 @@ pub const MIN_IDLE_GAP: Duration = crate::link::pty::IDLE_GAP;
 /// Default baud rate (`--baud`).
 pub const DEFAULT_BAUD: u32 = 115_200;
 
-/// The rates termios can set here, baud, with their `speed_t` codes.
-const RATES: &[(u32, libc::speed_t)] = &[
-    (1200, libc::B1200),
-    (2400, libc::B2400),
-    (4800, libc::B4800),
-    (9600, libc::B9600),
-    (19_200, libc::B19200),
-    (38_400, libc::B38400),
-    (57_600, libc::B57600),
-    (115_200, libc::B115200),
-    (230_400, libc::B230400),
+/// The rates termios can set here, baud, with their termios codes.
+const RATES: &[(u32, BaudRate)] = &[
+    (1200, BaudRate::B1200),
+    (2400, BaudRate::B2400),
+    (4800, BaudRate::B4800),
+    (9600, BaudRate::B9600),
+    (19_200, BaudRate::B19200),
+    (38_400, BaudRate::B38400),
+    (57_600, BaudRate::B57600),
+    (115_200, BaudRate::B115200),
+    (230_400, BaudRate::B230400),
     #[cfg(target_os = "linux")]
-    (460_800, libc::B460800),
+    (460_800, BaudRate::B460800),
     #[cfg(target_os = "linux")]
-    (500_000, libc::B500000),
+    (500_000, BaudRate::B500000),
     #[cfg(target_os = "linux")]
-    (576_000, libc::B576000),
+    (576_000, BaudRate::B576000),
     #[cfg(target_os = "linux")]
-    (921_600, libc::B921600),
+    (921_600, BaudRate::B921600),
     #[cfg(target_os = "linux")]
-    (1_000_000, libc::B1000000),
+    (1_000_000, BaudRate::B1000000),
     #[cfg(target_os = "linux")]
-    (1_500_000, libc::B1500000),
+    (1_500_000, BaudRate::B1500000),
     #[cfg(target_os = "linux")]
-    (2_000_000, libc::B2000000),
+    (2_000_000, BaudRate::B2000000),
     #[cfg(target_os = "linux")]
-    (3_000_000, libc::B3000000),
+    (3_000_000, BaudRate::B3000000),
     #[cfg(target_os = "linux")]
-    (4_000_000, libc::B4000000),
+    (4_000_000, BaudRate::B4000000),
 ];
 
 /// The baud rates [`SerialLink::open`] accepts, ascending.
@@ -266,8 +273,8 @@ impl Drop for SerialLink {
     }
 }
 
-/// How often the reader thread checks whether the link was dropped.
-const STOP_POLL_MS: libc::c_int = 50;
+/// How often the reader thread checks whether the link was dropped, ms.
+const STOP_POLL_MS: u8 = 50;
 
 /// The reader thread's end of the port: a blocking read that gives up (end of file) within
 /// [`STOP_POLL_MS`] of the link being dropped, so the port is really closed then (a pty's
@@ -283,126 +290,96 @@ impl Read for StoppableReader {
             if self.stop.load(Ordering::Relaxed) {
                 return Ok(0);
             }
-            let mut pfd = libc::pollfd {
-                fd: self.port.as_raw_fd(),
-                events: libc::POLLIN,
-                revents: 0,
-            };
-            // SAFETY: one valid pollfd for an open descriptor.
-            let r = unsafe { libc::poll(&mut pfd, 1, STOP_POLL_MS) };
-            if r < 0 {
-                let e = std::io::Error::last_os_error();
-                if e.kind() == std::io::ErrorKind::Interrupted {
-                    continue;
-                }
-                return Err(e);
-            }
-            // Readable, or hung up / in error: the read says which (bytes, EOF or EIO).
-            if r > 0 {
-                return self.port.read(buf);
+            let mut fds = [PollFd::new(self.port.as_fd(), PollFlags::POLLIN)];
+            match poll(&mut fds, STOP_POLL_MS) {
+                Err(Errno::EINTR) | Ok(0) => {}
+                Err(e) => return Err(e.into()),
+                // Readable, or hung up / in error: the read says which (bytes, EOF or EIO).
+                Ok(_) => return self.port.read(buf),
             }
         }
     }
 }
 
-fn last_os_error(path: &Path, call: &'static str) -> SerialError {
-    SerialError::Termios {
+fn termios_error<'a>(path: &'a Path, call: &'static str) -> impl Fn(Errno) -> SerialError + 'a {
+    move |e| SerialError::Termios {
         path: path.to_path_buf(),
         call,
-        source: std::io::Error::last_os_error(),
+        source: e.into(),
     }
 }
 
+// `TIOCEXCL`: no further opens of the terminal (except by root) until it is closed.
+nix::ioctl_none_bad!(tiocexcl, nix::libc::TIOCEXCL);
+
 /// Opens `path` and sets it to raw 8N1 at `speed` without flow control (module docs).
-fn open_raw(path: &Path, baud: u32, speed: libc::speed_t) -> Result<File, SerialError> {
-    let open_err = |source: std::io::Error| {
-        let hint = match source.raw_os_error() {
-            Some(libc::EACCES) => {
-                " (add the user to the `dialout` group, or check the permissions)"
-            }
-            Some(libc::ENOENT) => " (is the board plugged in? see `ls /dev/ttyUSB* /dev/ttyACM*`)",
-            Some(libc::EBUSY) => " (another program has it open exclusively)",
-            Some(libc::ENXIO | libc::ENODEV) => " (the device node exists but the device is gone)",
+fn open_raw(path: &Path, baud: u32, speed: BaudRate) -> Result<File, SerialError> {
+    let open_err = |e: Errno| {
+        let hint = match e {
+            Errno::EACCES => " (add the user to the `dialout` group, or check the permissions)",
+            Errno::ENOENT => " (is the board plugged in? see `ls /dev/ttyUSB* /dev/ttyACM*`)",
+            Errno::EBUSY => " (another program has it open exclusively)",
+            Errno::ENXIO | Errno::ENODEV => " (the device node exists but the device is gone)",
             _ => "",
         };
         SerialError::Open {
             path: path.to_path_buf(),
-            source,
+            source: e.into(),
             hint,
         }
     };
-    let c_path = std::ffi::CString::new(path.as_os_str().as_bytes())
-        .map_err(|e| open_err(std::io::Error::new(std::io::ErrorKind::InvalidInput, e)))?;
-    let flags = libc::O_RDWR | libc::O_NOCTTY | libc::O_NONBLOCK | libc::O_CLOEXEC;
-    // SAFETY: a valid NUL-terminated path; the returned descriptor is owned below.
-    let fd = unsafe { libc::open(c_path.as_ptr(), flags) };
-    if fd < 0 {
-        return Err(open_err(std::io::Error::last_os_error()));
+    let flags = OFlag::O_RDWR | OFlag::O_NOCTTY | OFlag::O_NONBLOCK | OFlag::O_CLOEXEC;
+    let fd: OwnedFd = nix::fcntl::open(path, flags, Mode::empty()).map_err(open_err)?;
+    if !nix::unistd::isatty(&fd).unwrap_or(false) {
+        return Err(SerialError::NotATerminal {
+            path: path.to_path_buf(),
+        });
     }
-    // SAFETY: `fd` was just opened and is not owned elsewhere.
-    let fd = unsafe { OwnedFd::from_raw_fd(fd) };
-    let raw = fd.as_raw_fd();
-    // SAFETY: `raw` is an open descriptor for the calls below; `tio` is a plain C struct that
-    // tcgetattr fills completely before it is read.
-    unsafe {
-        if libc::isatty(raw) != 1 {
-            return Err(SerialError::NotATerminal {
-                path: path.to_path_buf(),
-            });
-        }
-        if libc::ioctl(raw, libc::TIOCEXCL) != 0 {
-            return Err(last_os_error(path, "ioctl(TIOCEXCL)"));
-        }
-        let mut tio: libc::termios = std::mem::zeroed();
-        if libc::tcgetattr(raw, &mut tio) != 0 {
-            return Err(last_os_error(path, "tcgetattr"));
-        }
-        libc::cfmakeraw(&mut tio);
-        tio.c_cflag &= !(libc::CSIZE | libc::PARENB | libc::CSTOPB | libc::CRTSCTS);
-        tio.c_cflag |= libc::CS8 | libc::CLOCAL | libc::CREAD;
-        tio.c_iflag &= !(libc::IXON | libc::IXOFF | libc::IXANY);
-        tio.c_cc[libc::VMIN] = 1;
-        tio.c_cc[libc::VTIME] = 0;
-        if libc::cfsetispeed(&mut tio, speed) != 0 || libc::cfsetospeed(&mut tio, speed) != 0 {
-            return Err(SerialError::UnsupportedBaud { baud });
-        }
-        if libc::tcsetattr(raw, libc::TCSANOW, &tio) != 0 {
-            return Err(last_os_error(path, "tcsetattr"));
-        }
-        let mut back: libc::termios = std::mem::zeroed();
-        if libc::tcgetattr(raw, &mut back) != 0 {
-            return Err(last_os_error(path, "tcgetattr"));
-        }
-        let (ispeed, ospeed) = (libc::cfgetispeed(&back), libc::cfgetospeed(&back));
-        if ispeed != speed || ospeed != speed {
-            let actual = RATES.iter().find(|&&(_, s)| s == ospeed).map_or_else(
-                || "an unknown rate code".to_string(),
-                |(b, _)| format!("{b}"),
-            );
-            return Err(SerialError::BaudNotApplied {
-                path: path.to_path_buf(),
-                baud,
-                actual,
-            });
-        }
-        let raw_settings = back.c_lflag & (libc::ICANON | libc::ECHO) == 0
-            && back.c_cflag & libc::CSIZE == libc::CS8
-            && back.c_cflag & (libc::PARENB | libc::CSTOPB | libc::CRTSCTS) == 0;
-        if !raw_settings {
-            return Err(SerialError::Termios {
-                path: path.to_path_buf(),
-                call: "tcsetattr (raw 8N1 read back differently)",
-                source: std::io::Error::other("settings not applied"),
-            });
-        }
-        let fl = libc::fcntl(raw, libc::F_GETFL);
-        if fl < 0 || libc::fcntl(raw, libc::F_SETFL, fl & !libc::O_NONBLOCK) != 0 {
-            return Err(last_os_error(path, "fcntl(clear O_NONBLOCK)"));
-        }
-        if libc::tcflush(raw, libc::TCIOFLUSH) != 0 {
-            return Err(last_os_error(path, "tcflush"));
-        }
+    // SAFETY: `fd` is an open terminal descriptor; TIOCEXCL takes no argument.
+    unsafe { tiocexcl(fd.as_raw_fd()) }.map_err(termios_error(path, "ioctl(TIOCEXCL)"))?;
+    let mut tio = tcgetattr(&fd).map_err(termios_error(path, "tcgetattr"))?;
+    cfmakeraw(&mut tio);
+    tio.control_flags &= !(ControlFlags::CSIZE
+        | ControlFlags::PARENB
+        | ControlFlags::CSTOPB
+        | ControlFlags::CRTSCTS);
+    tio.control_flags |= ControlFlags::CS8 | ControlFlags::CLOCAL | ControlFlags::CREAD;
+    tio.input_flags &= !(InputFlags::IXON | InputFlags::IXOFF | InputFlags::IXANY);
+    tio.control_chars[SpecialCharacterIndices::VMIN as usize] = 1;
+    tio.control_chars[SpecialCharacterIndices::VTIME as usize] = 0;
+    cfsetspeed(&mut tio, speed).map_err(|_| SerialError::UnsupportedBaud { baud })?;
+    tcsetattr(&fd, SetArg::TCSANOW, &tio).map_err(termios_error(path, "tcsetattr"))?;
+    let back = tcgetattr(&fd).map_err(termios_error(path, "tcgetattr"))?;
+    let (ispeed, ospeed) = (cfgetispeed(&back), cfgetospeed(&back));
+    if ispeed != speed || ospeed != speed {
+        let actual = RATES.iter().find(|&&(_, s)| s == ospeed).map_or_else(
+            || "an unknown rate code".to_string(),
+            |(b, _)| format!("{b}"),
+        );
+        return Err(SerialError::BaudNotApplied {
+            path: path.to_path_buf(),
+            baud,
+            actual,
+        });
     }
+    let c = back.control_flags;
+    let raw_settings = !back
+        .local_flags
+        .intersects(LocalFlags::ICANON | LocalFlags::ECHO)
+        && c & ControlFlags::CSIZE == ControlFlags::CS8
+        && !c.intersects(ControlFlags::PARENB | ControlFlags::CSTOPB | ControlFlags::CRTSCTS);
+    if !raw_settings {
+        return Err(SerialError::Termios {
+            path: path.to_path_buf(),
+            call: "tcsetattr (raw 8N1 read back differently)",
+            source: std::io::Error::other("settings not applied"),
+        });
+    }
+    let fl = fcntl(&fd, FcntlArg::F_GETFL).map_err(termios_error(path, "fcntl(F_GETFL)"))?;
+    let blocking = OFlag::from_bits_truncate(fl) & !OFlag::O_NONBLOCK;
+    fcntl(&fd, FcntlArg::F_SETFL(blocking))
+        .map_err(termios_error(path, "fcntl(clear O_NONBLOCK)"))?;
+    tcflush(&fd, FlushArg::TCIOFLUSH).map_err(termios_error(path, "tcflush"))?;
     Ok(File::from(fd))
 }
 
