@@ -90,6 +90,7 @@ pub mod math;
 pub mod model;
 pub mod navigation;
 pub mod pwm;
+pub mod wire;
 
 pub use autopilot::{Autopilot, AutopilotError, Replies};
 pub use config::{AutopilotConfig, DEFAULT_TUNING};

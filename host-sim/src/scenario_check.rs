@@ -4,7 +4,7 @@
 //! 1. `duration_s` in (0, 1e6], `control_rate_hz` in [2, 100];
 //! 2. the mission: exactly one of `waypoints` and `[mission.survey]` (which is checked and
 //!    expanded here, `crate::survey`); then the firmware's own validators on what the run
-//!    will send: `Mission::from_upload` on the upload, `check_waypoints` on every page after
+//!    will send: `Mission::new` on the upload, `check_waypoints` on every page after
 //!    it (any length: the mission is streamed, protocol SPEC.md section 5.3);
 //! 3. `speed_profile`: times in [0, duration_s) and strictly increasing, speeds in (0, max];
 //! 4. `initial`: every value finite, pitch in (-pi/2, pi/2) (Euler kinematics);
@@ -24,6 +24,7 @@ use crate::survey::SurveyLimits;
 use firmware::gains::{validate_tuning, SynthesisError};
 use firmware::guidance::mission_check::check_waypoints;
 use firmware::guidance::{Mission, MissionError};
+use firmware::wire;
 use firmware::{Autopilot, AutopilotError};
 
 /// Expands a survey into way-points and checks everything (module doc).
@@ -112,7 +113,7 @@ fn check_mission(s: &Scenario) -> Result<(), String> {
         ));
     };
     let max_speed = s.autopilot_config().max_speed_mps;
-    Mission::from_upload(&upload, max_speed).map_err(|e| mission_message(s, &e))?;
+    Mission::new(&wire::mission_start(&upload), max_speed).map_err(|e| mission_message(s, &e))?;
     stream.upload_acked();
     // Each page after the upload, as the vehicle checks it on arrival (its window aside).
     // (At a leg past every way-point the window is empty: every page fits.)
@@ -128,9 +129,14 @@ fn check_mission(s: &Scenario) -> Result<(), String> {
 pub fn check_page(s: &Scenario, page: &protocol::MissionPage) -> Result<(), String> {
     let first = page.first_index as usize;
     let all = s.mission_waypoints();
-    let previous = first.checked_sub(1).and_then(|i| all.get(i));
+    let previous = first
+        .checked_sub(1)
+        .and_then(|i| all.get(i))
+        .map(wire::waypoint);
     let max_speed = s.autopilot_config().max_speed_mps;
-    check_waypoints(previous, first, &page.waypoints, max_speed).map_err(|e| mission_message(s, &e))
+    let page = wire::waypoint_page(page);
+    check_waypoints(previous.as_ref(), first, &page.waypoints, max_speed)
+        .map_err(|e| mission_message(s, &e))
 }
 
 fn check_speed_profile(s: &Scenario) -> Result<(), String> {

@@ -6,7 +6,6 @@
 //! command equals what the actuator will do and the anti-windup logic sees real saturation.
 
 use crate::math::{clamp, sqrt};
-use protocol::status;
 
 /// Actuator limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,6 +20,17 @@ pub struct ActuatorLimits {
     pub rudder_rate_radps: f32,
 }
 
+/// Which actuator could not do what was asked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Saturation {
+    /// The RPM command was limited (or the thrust was negative with no reversal).
+    pub rpm: bool,
+    /// The dive rudder was clamped or slew-limited.
+    pub dive_rudder: bool,
+    /// The steering rudder was clamped or slew-limited.
+    pub steering_rudder: bool,
+}
+
 /// Allocated actuator commands and saturation flags.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Allocation {
@@ -32,8 +42,8 @@ pub struct Allocation {
     pub dive_rudder_rad: f32,
     /// Steering rudder, rad.
     pub steering_rudder_rad: f32,
-    /// `protocol::status` saturation bits.
-    pub status: u8,
+    /// What saturated.
+    pub saturated: Saturation,
 }
 
 /// Maps `tau` to actuator commands. `allow_reverse = false` keeps the propeller at or above
@@ -50,39 +60,26 @@ pub fn allocate(
     let n = if t >= 0.0 { sqrt(t / k) } else { -sqrt(-t / k) };
     let rpm_lo = if allow_reverse { -limits.rpm_max } else { 0.0 };
     let rpm = clamp(n, rpm_lo, limits.rpm_max);
-    let mut flags = 0u8;
-    if (rpm - n).abs() > 1e-3 {
-        flags |= status::RPM_SATURATED;
-    }
     let step = limits.rudder_rate_radps * dt;
-    let slew = |cmd: f32, prev: f32, flag: u8, flags: &mut u8| -> f32 {
+    let slew = |cmd: f32, prev: f32| -> (f32, bool) {
         let lim = limits.rudder_max_rad;
         let c = clamp(cmd, -lim, lim);
         let s = clamp(c, prev - step, prev + step);
         let s = clamp(s, -lim, lim);
-        if (s - cmd).abs() > 1e-4 {
-            *flags |= flag;
-        }
-        s
+        (s, (s - cmd).abs() > 1e-4)
     };
-    let dd = slew(
-        tau[1],
-        previous.dive_rudder_rad,
-        status::DIVE_RUDDER_SATURATED,
-        &mut flags,
-    );
-    let ds = slew(
-        tau[2],
-        previous.steering_rudder_rad,
-        status::STEERING_RUDDER_SATURATED,
-        &mut flags,
-    );
+    let (dd, dive_rudder) = slew(tau[1], previous.dive_rudder_rad);
+    let (ds, steering_rudder) = slew(tau[2], previous.steering_rudder_rad);
     Allocation {
         rpm,
         thrust_n: k * rpm * rpm.abs(),
         dive_rudder_rad: dd,
         steering_rudder_rad: ds,
-        status: flags,
+        saturated: Saturation {
+            rpm: (rpm - n).abs() > 1e-3,
+            dive_rudder,
+            steering_rudder,
+        },
     }
 }
 
@@ -102,14 +99,14 @@ mod tests {
         let a = allocate([78.6, 0.0, 0.0], &LIM, &Allocation::default(), false, 0.1);
         assert!((a.rpm - (78.6f32 / 3.341e-3).sqrt()).abs() < 1e-2);
         assert!((a.thrust_n - 78.6).abs() < 1e-2);
-        assert_eq!(a.status, 0);
+        assert_eq!(a.saturated, Saturation::default());
     }
 
     #[test]
     fn no_reversal_and_limits() {
         let a = allocate([-50.0, 1.0, -1.0], &LIM, &Allocation::default(), false, 0.1);
         assert_eq!(a.rpm, 0.0);
-        assert!(a.status & status::RPM_SATURATED != 0);
+        assert!(a.saturated.rpm);
         // Slew: 0.1 s at 0.1745 rad/s.
         assert!((a.dive_rudder_rad - 0.01745).abs() < 1e-5);
         assert!((a.steering_rudder_rad + 0.01745).abs() < 1e-5);
@@ -148,10 +145,7 @@ mod tests {
                 (a.dive_rudder_rad, prev.dive_rudder_rad, cmd[0]),
                 (a.steering_rudder_rad, prev.steering_rudder_rad, cmd[1]),
             ];
-            let bits = [
-                status::DIVE_RUDDER_SATURATED,
-                status::STEERING_RUDDER_SATURATED,
-            ];
+            let bits = [a.saturated.dive_rudder, a.saturated.steering_rudder];
             for (((out, before, want), bit), n) in pairs.into_iter().zip(bits).zip(&mut flagged) {
                 assert!(out.abs() <= LIM.rudder_max_rad, "{out} beyond the limit");
                 let slew = (out - before).abs();
@@ -167,7 +161,7 @@ mod tests {
                 assert!((out - reach).abs() < 1e-6, "{out} vs reachable {reach}");
                 // Flagged exactly when the actuator cannot do what was asked.
                 let saturated = (out - want).abs() > 1e-4;
-                assert_eq!(a.status & bit != 0, saturated, "flag for {want} -> {out}");
+                assert_eq!(bit, saturated, "flag for {want} -> {out}");
                 *n += usize::from(saturated);
             }
             prev = a;
@@ -187,7 +181,7 @@ mod tests {
         }
         assert_eq!(prev.dive_rudder_rad, 0.3);
         assert_eq!(prev.steering_rudder_rad, -0.2);
-        assert_eq!(prev.status & !status::RPM_SATURATED, 0);
+        assert!(!prev.saturated.dive_rudder && !prev.saturated.steering_rudder);
     }
 
     #[test]
@@ -226,10 +220,10 @@ mod tests {
             // Flagged when the thrust cannot be given (a negative one, or beyond the maximum).
             let short = t.is_finite() && (t < -1e-3 * t_max || t > t_max * (1.0 + 1e-4));
             if short {
-                assert!(a.status & status::RPM_SATURATED != 0, "no flag for {t}");
+                assert!(a.saturated.rpm, "no flag for {t}");
             }
             if exact && t > 1e-3 * t_max {
-                assert_eq!(a.status & status::RPM_SATURATED, 0, "flag for {t}");
+                assert!(!a.saturated.rpm, "flag for {t}");
             }
             // With reversal allowed, a negative thrust is given backwards.
             let r = allocate([t, 0.0, 0.0], &LIM, &Allocation::default(), true, 0.1);

@@ -11,6 +11,28 @@
 
 use crate::math::{clamp, wrap_pi};
 
+/// Filter settings of an [`AngleReference`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngleReferenceConfig {
+    /// Natural frequency w, rad/s (`w dt < 1`).
+    pub omega_radps: f32,
+    /// Rate limit, rad/s.
+    pub rate_max_radps: f32,
+    /// Acceleration limit, rad/s^2.
+    pub accel_max_radps2: f32,
+    /// Treat the angle as periodic (yaw): the error is wrapped to (-pi, pi].
+    pub wrap: bool,
+}
+
+/// Filter settings of a [`SpeedReference`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedReferenceConfig {
+    /// Natural frequency w, rad/s.
+    pub omega_radps: f32,
+    /// Acceleration limit, m/s^2.
+    pub accel_max_mps2: f32,
+}
+
 /// Second-order angle reference with rate and acceleration limits; angles may wrap.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct AngleReference {
@@ -32,19 +54,10 @@ impl AngleReference {
         };
     }
 
-    /// One step toward command `cmd` (with command rate `cmd_rate`); `wrap` treats the angle
-    /// as periodic (yaw).
-    #[allow(clippy::too_many_arguments)]
-    pub fn step(
-        &mut self,
-        cmd: f32,
-        cmd_rate: f32,
-        omega: f32,
-        rate_max: f32,
-        accel_max: f32,
-        wrap: bool,
-        dt: f32,
-    ) {
+    /// One step of `dt` s toward command `cmd` (with command rate `cmd_rate`).
+    pub fn step(&mut self, cmd: f32, cmd_rate: f32, c: &AngleReferenceConfig, dt: f32) {
+        let (omega, rate_max, accel_max, wrap) =
+            (c.omega_radps, c.rate_max_radps, c.accel_max_radps2, c.wrap);
         let err = if wrap {
             wrap_pi(cmd - self.angle)
         } else {
@@ -77,8 +90,9 @@ impl SpeedReference {
         *self = Self { speed, accel: 0.0 };
     }
 
-    /// One step toward `cmd` with natural frequency `omega`, acceleration limit `accel_max`.
-    pub fn step(&mut self, cmd: f32, omega: f32, accel_max: f32, dt: f32) {
+    /// One step of `dt` s toward `cmd`.
+    pub fn step(&mut self, cmd: f32, c: &SpeedReferenceConfig, dt: f32) {
+        let (omega, accel_max) = (c.omega_radps, c.accel_max_mps2);
         // Critically damped: states (speed, accel); jerk = w^2 (cmd - speed) - 2 w accel.
         let jerk = omega * omega * (cmd - self.speed) - 2.0 * omega * self.accel;
         let accel = clamp(self.accel + jerk * dt, -accel_max, accel_max);
@@ -91,12 +105,21 @@ impl SpeedReference {
 mod tests {
     use super::*;
 
+    fn cfg(omega: f32, rate_max: f32, accel_max: f32, wrap: bool) -> AngleReferenceConfig {
+        AngleReferenceConfig {
+            omega_radps: omega,
+            rate_max_radps: rate_max,
+            accel_max_radps2: accel_max,
+            wrap,
+        }
+    }
+
     #[test]
     fn angle_reference_converges_without_overshoot_and_respects_limits() {
         let mut r = AngleReference::default();
         let mut max = 0.0f32;
         for _ in 0..2000 {
-            r.step(1.0, 0.0, 0.5, 0.2, 0.1, false, 0.1);
+            r.step(1.0, 0.0, &cfg(0.5, 0.2, 0.1, false), 0.1);
             max = max.max(r.angle);
             assert!(r.rate.abs() <= 0.2 + 1e-6 && r.accel.abs() <= 0.1 + 1e-4);
         }
@@ -109,7 +132,7 @@ mod tests {
         let mut r = AngleReference::default();
         r.reset(3.0, 0.0);
         for _ in 0..3000 {
-            r.step(-3.0, 0.0, 0.5, 0.3, 0.2, true, 0.1);
+            r.step(-3.0, 0.0, &cfg(0.5, 0.3, 0.2, true), 0.1);
         }
         // -3.0 is 0.283 rad away across +-pi; the reference must arrive there.
         assert!(wrap_pi(r.angle + 3.0).abs() < 1e-3, "{}", r.angle);
@@ -121,7 +144,7 @@ mod tests {
         let dt = 0.05;
         for k in 0..4000 {
             let t = k as f32 * dt;
-            r.step(0.01 * t, 0.01, 0.5, 1.0, 1.0, false, dt);
+            r.step(0.01 * t, 0.01, &cfg(0.5, 1.0, 1.0, false), dt);
         }
         let t_end = 4000.0 * dt;
         assert!((r.angle - 0.01 * (t_end - dt)).abs() < 2e-3);
@@ -132,7 +155,14 @@ mod tests {
     fn speed_reference_reaches_a_step_with_bounded_accel() {
         let mut s = SpeedReference::default();
         for _ in 0..1000 {
-            s.step(1.25, 0.3, 0.05, 0.1);
+            s.step(
+                1.25,
+                &SpeedReferenceConfig {
+                    omega_radps: 0.3,
+                    accel_max_mps2: 0.05,
+                },
+                0.1,
+            );
             assert!(s.accel.abs() <= 0.05 + 1e-6);
         }
         assert!((s.speed - 1.25).abs() < 1e-3);

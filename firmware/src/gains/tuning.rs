@@ -17,7 +17,7 @@
 //! then any value outside its interval (`BadGain`).
 
 use core::fmt;
-use protocol::{ControllerTuning, NackReason};
+use protocol::ControllerTuning;
 
 /// Largest accepted pitch-reference limit, rad (69 deg; the envelope's pitch limit).
 pub const PITCH_REFERENCE_LIMIT_MAX_RAD: f32 = 1.2;
@@ -206,16 +206,6 @@ impl fmt::Display for TuningError {
     }
 }
 
-impl From<TuningError> for NackReason {
-    fn from(e: TuningError) -> Self {
-        match e {
-            TuningError::NonFinite { .. } => NackReason::NonFinite,
-            TuningError::UnstablePole { .. } => NackReason::UnstablePoles,
-            TuningError::OutOfRange { .. } => NackReason::BadGain,
-        }
-    }
-}
-
 /// Every field of `t` with its value and allowed interval at loop period `loop_period_s`.
 pub fn tuning_ranges(
     t: &ControllerTuning,
@@ -285,6 +275,7 @@ mod tests {
     extern crate std;
     use super::*;
     use crate::config::DEFAULT_TUNING;
+    use protocol::NackReason;
     use std::format;
 
     #[test]

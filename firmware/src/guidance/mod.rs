@@ -6,7 +6,9 @@ pub mod los;
 pub mod mission;
 pub mod mission_check;
 pub mod route;
+pub mod steering;
 pub mod turn;
+pub mod waypoint;
 pub mod window;
 
 pub use integral::IntegralLos3d;
@@ -15,5 +17,7 @@ pub use los::{los_angles, los_rates, IntegralLos, LosAngles};
 pub use mission::{LegSwitch, Mission, MissionGeometry, PageAccepted};
 pub use mission_check::{MissionError, MissionField, MIN_WAYPOINTS};
 pub use route::{PathReference, Route, RouteEvent, TurnLimits};
+pub use steering::{steer, Steering, SteeringInput};
 pub use turn::{turn_radius_m, ArcErrors, Turn};
-pub use window::WaypointWindow;
+pub use waypoint::{MissionStart, Waypoint, WaypointPage, PAGE_WAYPOINTS};
+pub use window::{WaypointWindow, MISSION_WINDOW_WAYPOINTS};

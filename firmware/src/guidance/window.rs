@@ -6,7 +6,10 @@
 //! mission, in a fixed ring. Way-points are appended at the back as pages arrive and dropped at
 //! the front as legs are finished, so RAM does not grow with the mission's length.
 
-use protocol::{Waypoint, MISSION_WINDOW_WAYPOINTS};
+use super::waypoint::Waypoint;
+
+/// Way-points the vehicle holds at once.
+pub const MISSION_WINDOW_WAYPOINTS: usize = 32;
 
 /// A fixed-capacity run of consecutive mission way-points `first .. first + len`.
 #[derive(Debug, Clone, PartialEq)]

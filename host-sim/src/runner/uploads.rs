@@ -50,7 +50,8 @@ pub(super) fn start<L: Link>(
         .require(|seq| VehicleBound::Mission(with_seq(upload.clone(), seq)))
         .map_err(|e| {
             refused(e, "mission upload", || {
-                let why = Mission::from_upload(&upload, cfg.max_speed_mps).err()?;
+                let why = Mission::new(&firmware::wire::mission_start(&upload), cfg.max_speed_mps)
+                    .err()?;
                 Some(mission_message(s, &why))
             })
         })?;

@@ -1,0 +1,321 @@
+//! The autopilot: the orchestrator that owns the supervisor, guidance and the controller,
+//! and speaks the wire protocol.
+//!
+//! # Design
+//! `Autopilot::step` is the fixed-rate loop body: one call per fresh sensor frame, using the
+//! frame's timestamp as its clock (docs/design.md, Lock-step). It never fails: faults become mode
+//! changes and status flags, and every output is finite and within the actuator limits.
+//! Requests (mission, parameters, commands) are handled by [`Autopilot::handle`], which
+//! validates and synthesises before anything takes effect; a rejected request leaves the
+//! previous mission and gains active. Board time (a timer) reaches the loop through
+//! [`Autopilot::board_tick`], which detects that frames stopped.
+//!
+//! The parts: [`supervisor`] (modes, frame validation, staleness, failsafes, envelope),
+//! `guidance` (route and LOS, [`crate::guidance::steer`]), [`crate::control::controller`]
+//! (references to actuator demands) and [`crate::wire`] (every conversion between wire and
+//! domain types). Failsafe output: propeller stopped, rudders neutral.
+
+pub mod supervisor;
+mod track;
+
+use crate::config::AutopilotConfig;
+use crate::control::controller::{self, ReferenceLimits};
+use crate::control::ActuatorLimits;
+use crate::gains::{GainSchedule, SynthesisError, TuningError};
+use crate::guidance::{IntegralLos3d, Mission, Route, TurnLimits};
+use crate::model::{ControlModel, ParamError, VehicleParams};
+pub use crate::navigation::body_to_ned;
+use crate::navigation::CurrentEstimate;
+use crate::wire;
+use heapless::Vec;
+use protocol::{
+    ActuatorCommand, Command, ControllerTuning, FailsafeReason, Heartbeat, HostBound, LinkCounters,
+    Mode, NackReason, Telemetry, VehicleBound,
+};
+use supervisor::{Supervisor, Transition};
+
+/// Replies to one request: at most two messages (actuator command + telemetry).
+pub type Replies = Vec<HostBound, 2>;
+
+/// The autopilot could not be constructed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AutopilotError {
+    /// A vehicle parameter is invalid.
+    Vehicle(ParamError),
+    /// The tuning is invalid (names the field, value and range).
+    Tuning(TuningError),
+    /// Gain synthesis failed.
+    Synthesis(SynthesisError),
+}
+
+/// Tuning range checks, kept here for callers of `firmware::autopilot::validate_tuning`.
+pub use crate::gains::tuning::validate_tuning;
+
+fn synthesize_schedule(
+    model: &ControlModel<f64>,
+    t: &ControllerTuning,
+    cfg: &AutopilotConfig,
+) -> Result<GainSchedule, SynthesisError> {
+    let st = wire::synthesis_tuning(t, cfg);
+    let u_ref = f64::from(cfg.pole_reference_speed_mps);
+    GainSchedule::synthesize(model, &st, |u| (u / u_ref).min(1.0))
+}
+
+/// Guidance memory cleared with the controller's (on arm and on recovery).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct GuidanceState {
+    ilos: IntegralLos3d,
+    current: CurrentEstimate,
+}
+
+/// The autopilot.
+#[derive(Debug, Clone)]
+pub struct Autopilot {
+    cfg: AutopilotConfig,
+    params: VehicleParams,
+    model64: ControlModel<f64>,
+    tuning: ControllerTuning,
+    supervisor: Supervisor,
+    control: controller::Config,
+    control_state: controller::State,
+    route: Option<Route>,
+    guidance: GuidanceState,
+    telemetry: Telemetry,
+    link: LinkCounters,
+    last_cmd: ActuatorCommand,
+}
+
+fn ack_or_nack(seq: u32, r: Result<(), NackReason>) -> HostBound {
+    match r {
+        Ok(()) => HostBound::Ack(seq),
+        Err(reason) => HostBound::Nack { seq, reason },
+    }
+}
+
+fn neutral(seq: u32, mode: Mode, status: u8) -> ActuatorCommand {
+    ActuatorCommand {
+        seq,
+        rpm: 0.0,
+        dive_rudder_rad: 0.0,
+        steering_rudder_rad: 0.0,
+        mode,
+        status,
+    }
+}
+
+impl Autopilot {
+    /// Builds the autopilot: validates the vehicle and the tuning and synthesises the gains.
+    pub fn new(
+        params: VehicleParams,
+        cfg: AutopilotConfig,
+        tuning: ControllerTuning,
+    ) -> Result<Self, AutopilotError> {
+        params.validate().map_err(AutopilotError::Vehicle)?;
+        let model = ControlModel::<f32>::new(&params)
+            .map_err(|_| AutopilotError::Vehicle(ParamError::MassNotPositiveDefinite))?;
+        let model64 = ControlModel::<f64>::new(&params)
+            .map_err(|_| AutopilotError::Vehicle(ParamError::MassNotPositiveDefinite))?;
+        validate_tuning(&tuning, cfg.loop_period_s).map_err(AutopilotError::Tuning)?;
+        let schedule =
+            synthesize_schedule(&model64, &tuning, &cfg).map_err(AutopilotError::Synthesis)?;
+        let a = &params.actuation;
+        let control = controller::Config {
+            model,
+            schedule,
+            limits: ActuatorLimits {
+                thrust_per_rpm2: a.thrust_per_rpm2,
+                rpm_max: a.rpm_max,
+                rudder_max_rad: a.rudder_max_rad,
+                rudder_rate_radps: a.rudder_rate_max_radps,
+            },
+            gains: wire::loop_gains(&tuning),
+            references: ReferenceLimits {
+                pitch_rate_max_radps: cfg.pitch_rate_max_radps,
+                yaw_rate_max_radps: cfg.yaw_rate_max_radps,
+                pole_reference_speed_mps: cfg.pole_reference_speed_mps,
+                angle_accel_max_radps2: cfg.angle_accel_max_radps2,
+                speed_accel_max_mps2: cfg.speed_accel_max_mps2,
+                min_authority_speed_mps: cfg.min_authority_speed_mps,
+            },
+        };
+        Ok(Self {
+            cfg,
+            params,
+            model64,
+            tuning,
+            supervisor: Supervisor::new(cfg),
+            control,
+            control_state: controller::State::default(),
+            route: None,
+            guidance: GuidanceState::default(),
+            telemetry: Telemetry {
+                seq: 0,
+                mode: Mode::Idle,
+                failsafe_reason: FailsafeReason::None,
+                active_leg: 0,
+                path_error_m: [0.0; 3],
+                los_rad: [0.0; 2],
+                reference: [0.0; 3],
+                sliding: [0.0; 2],
+                rejected_frames: 0,
+                link: LinkCounters::default(),
+            },
+            link: LinkCounters::default(),
+            last_cmd: neutral(0, Mode::Idle, 0),
+        })
+    }
+
+    /// Current mode.
+    pub fn mode(&self) -> Mode {
+        self.supervisor.mode()
+    }
+
+    /// Current failsafe reason.
+    pub fn failsafe_reason(&self) -> FailsafeReason {
+        self.supervisor.reason()
+    }
+
+    /// The vehicle parameters the control model was built from.
+    pub fn params(&self) -> &VehicleParams {
+        &self.params
+    }
+
+    /// Active tuning.
+    pub fn tuning(&self) -> &ControllerTuning {
+        &self.tuning
+    }
+
+    /// True once a Shutdown command was received.
+    pub fn shutdown_requested(&self) -> bool {
+        self.supervisor.shutdown_requested()
+    }
+
+    /// Telemetry of the last step.
+    pub fn telemetry(&self) -> &Telemetry {
+        &self.telemetry
+    }
+
+    /// The actuator command last emitted (a step's answer, or the neutral command of a
+    /// failsafe or a mode change): what the actuators should be driving now.
+    pub fn last_command(&self) -> &ActuatorCommand {
+        &self.last_cmd
+    }
+
+    /// Updates the receiver's link counters reported in telemetry.
+    pub fn set_link_counters(&mut self, c: LinkCounters) {
+        self.link = c;
+    }
+
+    /// The heartbeat this vehicle sends.
+    pub fn heartbeat(&self) -> Heartbeat {
+        Heartbeat {
+            protocol_version: protocol::PROTOCOL_VERSION,
+            schema_fingerprint: protocol::SCHEMA_FINGERPRINT,
+        }
+    }
+
+    /// Board-time watchdog, called from a timer with the board's monotonic clock in ms:
+    /// while tracking, no frame for `stale_timeout_ms` of board time means failsafe. Returns
+    /// the failsafe output to drive the actuators with when it fires.
+    pub fn board_tick(&mut self, now_ms: u32) -> Option<ActuatorCommand> {
+        if !self.supervisor.board_tick(now_ms) {
+            return None;
+        }
+        let cmd = neutral(self.last_cmd.seq, Mode::Failsafe, 0);
+        self.last_cmd = cmd;
+        self.telemetry.mode = Mode::Failsafe;
+        self.telemetry.failsafe_reason = self.supervisor.reason();
+        Some(cmd)
+    }
+
+    /// Handles one vehicle-bound message and returns the replies.
+    pub fn handle(&mut self, msg: &VehicleBound) -> Replies {
+        let mut out = Replies::new();
+        let reply = match msg {
+            VehicleBound::Sensor(f) => {
+                let cmd = self.step(f);
+                // Capacity 2 and at most 2 pushes: these cannot fail.
+                let _ = out.push(HostBound::Actuator(cmd));
+                HostBound::Telemetry(self.telemetry)
+            }
+            VehicleBound::Mission(m) => ack_or_nack(m.seq, self.load_mission(m)),
+            VehicleBound::MissionPage(p) => ack_or_nack(p.seq, self.load_page(p)),
+            VehicleBound::Params(p) => ack_or_nack(p.seq, self.load_tuning(&p.tuning)),
+            VehicleBound::Command(c) => {
+                let r = self.command(c.command);
+                if r == Ok(Transition::Aborted) {
+                    // Drive the actuators safe now, not at the next sensor frame (which may
+                    // never come: an abort is often sent because frames stopped).
+                    let cmd = neutral(self.last_cmd.seq, Mode::Failsafe, 0);
+                    self.last_cmd = cmd;
+                    let _ = out.push(HostBound::Actuator(cmd));
+                }
+                ack_or_nack(c.seq, r.map(|_| ()))
+            }
+            VehicleBound::Heartbeat(h) => {
+                self.supervisor
+                    .set_schema_ok(protocol::schema_compatible(h));
+                HostBound::Heartbeat(self.heartbeat())
+            }
+        };
+        let _ = out.push(reply);
+        out
+    }
+
+    // Not inlined into `handle` (nor are the page and command handlers, nor the step): the
+    // mission path's frame does not add to the synthesis path's. (The tuning handler is:
+    // outlined, its frame holds two gain tables and the upload peak grows.)
+    #[inline(never)]
+    fn load_mission(&mut self, m: &protocol::MissionUpload) -> Result<(), NackReason> {
+        self.supervisor.mission_allowed()?;
+        let mission = Mission::new(&wire::mission_start(m), self.cfg.max_speed_mps)?;
+        self.route = Some(Route::new(mission, TurnLimits::from_config(&self.cfg)));
+        self.supervisor.mission_loaded();
+        Ok(())
+    }
+
+    /// Appends the next way-points of the loaded mission, in any mode (SPEC.md section 5.3).
+    #[inline(never)]
+    fn load_page(&mut self, p: &protocol::MissionPage) -> Result<(), NackReason> {
+        let Some(route) = self.route.as_mut() else {
+            return Err(NackReason::PageOutOfOrder);
+        };
+        route.append(&wire::waypoint_page(p), self.cfg.max_speed_mps)?;
+        Ok(())
+    }
+
+    fn load_tuning(&mut self, t: &ControllerTuning) -> Result<(), NackReason> {
+        validate_tuning(t, self.cfg.loop_period_s)?;
+        self.control.schedule = synthesize_schedule(&self.model64, t, &self.cfg)?;
+        self.control.gains = wire::loop_gains(t);
+        self.tuning = *t;
+        Ok(())
+    }
+
+    #[inline(never)]
+    fn command(&mut self, c: Command) -> Result<Transition, NackReason> {
+        let mission = self.route.as_ref().map(|r| r.mission().can_restart());
+        let t = self.supervisor.command(c, mission)?;
+        match t {
+            Transition::Armed => {
+                if let Some(route) = self.route.as_mut() {
+                    route.restart();
+                }
+                self.clear_loop_state();
+            }
+            Transition::Started => {
+                self.clear_loop_state();
+                // The output a rejected first frame holds: neutral, like the cleared rudder
+                // memory (not the command of a run before an abort and re-arm).
+                self.last_cmd = neutral(self.last_cmd.seq, Mode::Tracking, 0);
+            }
+            Transition::Aborted | Transition::Other => {}
+        }
+        Ok(t)
+    }
+
+    fn clear_loop_state(&mut self) {
+        self.control_state = controller::State::default();
+        self.guidance = GuidanceState::default();
+    }
+}

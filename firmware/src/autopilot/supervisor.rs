@@ -1,0 +1,332 @@
+//! The supervisor: the mode machine, sensor-frame validation, staleness, failsafes and the
+//! operating envelope. It decides whether the controller runs; it never computes a demand.
+//!
+//! Modes (docs/design.md, Modes and failsafes): `Idle -> Armed -> Tracking -> Complete`,
+//! `Failsafe` from any mode. A stale or invalid-sensor failsafe recovers by itself after
+//! `recovery_frames` good frames, with a clean controller state; an abort or an envelope
+//! violation needs a new Arm.
+
+use crate::config::AutopilotConfig;
+use crate::math::clamp;
+use protocol::{valid, Command, FailsafeReason, Mode, NackReason, SensorFrame};
+
+/// Why a frame was rejected (telemetry carries one counter of rejected frames).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejection {
+    /// A value is NaN or infinite.
+    NonFinite,
+    /// A value is outside the physically possible range.
+    OutOfRange,
+    /// A sensor group is flagged invalid.
+    NotValid,
+    /// Sequence number or time did not increase.
+    OutOfOrder,
+}
+
+/// What the loop does with a sensor frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    /// Rejected while tracking, within the grace period: hold the last command.
+    Hold,
+    /// Rejected outside tracking, or after the grace period: neutral output.
+    Rejected,
+    /// Accepted, not tracking: neutral output, path errors in telemetry.
+    Idle,
+    /// Accepted, but the envelope was left: neutral output (now in failsafe).
+    Envelope,
+    /// Run the tracking step over `dt_s` (clamped), rudders slewing over `slew_dt_s`.
+    Track {
+        /// Controller step length, s.
+        dt_s: f32,
+        /// Real time the rudders may move in, s.
+        slew_dt_s: f32,
+    },
+}
+
+/// What an accepted command asks of the loop besides the mode change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Transition {
+    /// Armed: restart the mission at leg 0 and clear the loop state.
+    Armed,
+    /// Started: clear the loop state; the held output is neutral.
+    Started,
+    /// Aborted: drive the actuators safe now.
+    Aborted,
+    /// Nothing more (shutdown, speed override).
+    Other,
+}
+
+/// The mode machine and the input checks.
+#[derive(Debug, Clone)]
+pub struct Supervisor {
+    cfg: AutopilotConfig,
+    mode: Mode,
+    reason: FailsafeReason,
+    last_seq: Option<u32>,
+    last_time_ms: Option<u32>,
+    last_board_ms: u32,
+    last_frame_board_ms: u32,
+    rejected_in_row: u8,
+    good_in_row: u8,
+    rejected_total: u32,
+    speed_override_mps: f32,
+    schema_ok: bool,
+    shutdown: bool,
+    reset_loop: bool,
+}
+
+impl Supervisor {
+    /// Idle, nothing received.
+    pub fn new(cfg: AutopilotConfig) -> Self {
+        Self {
+            cfg,
+            mode: Mode::Idle,
+            reason: FailsafeReason::None,
+            last_seq: None,
+            last_time_ms: None,
+            last_board_ms: 0,
+            last_frame_board_ms: 0,
+            rejected_in_row: 0,
+            good_in_row: 0,
+            rejected_total: 0,
+            speed_override_mps: 0.0,
+            schema_ok: false,
+            shutdown: false,
+            reset_loop: false,
+        }
+    }
+
+    /// Current mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// Current failsafe reason.
+    pub fn reason(&self) -> FailsafeReason {
+        self.reason
+    }
+
+    /// Frames rejected since start.
+    pub fn rejected_total(&self) -> u32 {
+        self.rejected_total
+    }
+
+    /// True once a Shutdown command was received.
+    pub fn shutdown_requested(&self) -> bool {
+        self.shutdown
+    }
+
+    /// The `SetSpeed` override, m/s (0: none).
+    pub fn speed_override_mps(&self) -> f32 {
+        self.speed_override_mps
+    }
+
+    /// Records whether the host's heartbeat is schema-compatible.
+    pub fn set_schema_ok(&mut self, ok: bool) {
+        self.schema_ok = ok;
+    }
+
+    /// True once after the loop state must be cleared (recovery from a failsafe).
+    pub fn take_reset(&mut self) -> bool {
+        core::mem::take(&mut self.reset_loop)
+    }
+
+    /// Enters failsafe for `reason` (the first reason stays).
+    pub fn enter_failsafe(&mut self, reason: FailsafeReason) {
+        if self.mode != Mode::Failsafe {
+            self.mode = Mode::Failsafe;
+            self.reason = reason;
+            self.good_in_row = 0;
+        }
+    }
+
+    /// The mission is finished.
+    pub fn complete(&mut self) {
+        self.mode = Mode::Complete;
+    }
+
+    /// Board-time watchdog: true when this tick entered the stale-sensor failsafe.
+    pub fn board_tick(&mut self, now_ms: u32) -> bool {
+        self.last_board_ms = now_ms;
+        let since = now_ms.wrapping_sub(self.last_frame_board_ms);
+        if self.mode == Mode::Tracking && since > self.cfg.stale_timeout_ms {
+            self.enter_failsafe(FailsafeReason::StaleSensor);
+            return true;
+        }
+        false
+    }
+
+    /// Whether a new mission may be loaded now.
+    pub fn mission_allowed(&self) -> Result<(), NackReason> {
+        if self.mode == Mode::Tracking {
+            return Err(NackReason::WrongMode);
+        }
+        Ok(())
+    }
+
+    /// A new mission was loaded: it always needs a new Arm. It disarms, and it ends a
+    /// (recoverable) failsafe so that recovery cannot start tracking a mission nobody armed.
+    pub fn mission_loaded(&mut self) {
+        if matches!(self.mode, Mode::Armed | Mode::Failsafe | Mode::Complete) {
+            self.mode = Mode::Idle;
+            self.reason = FailsafeReason::None;
+        }
+    }
+
+    /// Applies a command. `mission` is `None` without a mission, else whether it can start
+    /// again from leg 0.
+    pub fn command(&mut self, c: Command, mission: Option<bool>) -> Result<Transition, NackReason> {
+        match c {
+            Command::Arm => {
+                if self.mode == Mode::Tracking {
+                    return Err(NackReason::WrongMode);
+                }
+                if !self.schema_ok {
+                    return Err(NackReason::SchemaMismatch);
+                }
+                // A streamed mission whose first way-points were dropped cannot start again.
+                if mission != Some(true) {
+                    return Err(NackReason::NoMission);
+                }
+                self.mode = Mode::Armed;
+                self.reason = FailsafeReason::None;
+                Ok(Transition::Armed)
+            }
+            Command::Start => {
+                if self.mode != Mode::Armed {
+                    return Err(NackReason::WrongMode);
+                }
+                self.mode = Mode::Tracking;
+                // Both staleness clocks start now: a pause before Start is no stale sensor, and
+                // a restarted host's seq and time (starting again) are accepted.
+                self.last_frame_board_ms = self.last_board_ms;
+                self.last_seq = None;
+                self.last_time_ms = None;
+                self.rejected_in_row = 0;
+                Ok(Transition::Started)
+            }
+            Command::Abort => {
+                self.mode = Mode::Failsafe;
+                self.reason = FailsafeReason::Abort;
+                Ok(Transition::Aborted)
+            }
+            Command::Shutdown => {
+                self.shutdown = true;
+                self.mode = Mode::Idle;
+                Ok(Transition::Other)
+            }
+            Command::SetSpeed(v) => {
+                if !v.is_finite() {
+                    return Err(NackReason::NonFinite);
+                }
+                if !(0.0..=self.cfg.max_speed_mps).contains(&v) {
+                    return Err(NackReason::BadSpeed);
+                }
+                self.speed_override_mps = v;
+                Ok(Transition::Other)
+            }
+        }
+    }
+
+    fn validate(&self, f: &SensorFrame) -> Result<(), Rejection> {
+        let groups = [
+            &f.position_ned_m,
+            &f.attitude_rad,
+            &f.velocity_body_mps,
+            &f.rates_body_radps,
+        ];
+        if !groups.iter().all(|g| g.iter().all(|x| x.is_finite())) {
+            return Err(Rejection::NonFinite);
+        }
+        if f.valid & valid::ALL != valid::ALL {
+            return Err(Rejection::NotValid);
+        }
+        let half_pi = core::f32::consts::FRAC_PI_2;
+        let in_range = f.position_ned_m.iter().all(|x| x.abs() < 1.0e6)
+            && f.attitude_rad[0].abs() <= core::f32::consts::PI
+            && f.attitude_rad[1].abs() < half_pi
+            && f.attitude_rad[2].abs() <= 4.0 * core::f32::consts::PI
+            && f.velocity_body_mps.iter().all(|x| x.abs() <= 10.0)
+            && f.rates_body_radps.iter().all(|x| x.abs() <= 5.0);
+        if !in_range {
+            return Err(Rejection::OutOfRange);
+        }
+        let seq_ok = self.last_seq.is_none_or(|s| f.seq > s);
+        let time_ok = self.last_time_ms.is_none_or(|t| f.time_ms > t);
+        if !(seq_ok && time_ok) {
+            return Err(Rejection::OutOfOrder);
+        }
+        Ok(())
+    }
+
+    /// Checks a sensor frame and advances the mode machine with it.
+    pub fn admit(&mut self, f: &SensorFrame) -> Verdict {
+        match self.validate(f) {
+            Err(why) => self.rejected(why),
+            Ok(()) => self.accepted(f),
+        }
+    }
+
+    /// A frame failed validation. The cause (`_why`) is not yet reported separately.
+    fn rejected(&mut self, _why: Rejection) -> Verdict {
+        self.rejected_total = self.rejected_total.saturating_add(1);
+        self.rejected_in_row = self.rejected_in_row.saturating_add(1);
+        self.good_in_row = 0;
+        if self.mode == Mode::Tracking && self.rejected_in_row > self.cfg.invalid_grace_frames {
+            self.enter_failsafe(FailsafeReason::InvalidSensor);
+        }
+        if self.mode == Mode::Tracking {
+            Verdict::Hold
+        } else {
+            Verdict::Rejected
+        }
+    }
+
+    fn accepted(&mut self, f: &SensorFrame) -> Verdict {
+        let nominal_ms = self.cfg.loop_period_s * 1000.0;
+        let gap_ms = self.last_time_ms.map_or(nominal_ms, |t| {
+            // time_ms > t was checked; the difference fits f32 exactly below 2^24 ms.
+            let d = f.time_ms.wrapping_sub(t);
+            d.min(1 << 24) as f32
+        });
+        self.last_seq = Some(f.seq);
+        self.last_time_ms = Some(f.time_ms);
+        self.last_frame_board_ms = self.last_board_ms;
+        self.rejected_in_row = 0;
+        self.good_in_row = self.good_in_row.saturating_add(1);
+        if self.mode == Mode::Tracking && gap_ms > self.cfg.stale_timeout_ms as f32 {
+            self.enter_failsafe(FailsafeReason::StaleSensor);
+        }
+        let recoverable = matches!(
+            self.reason,
+            FailsafeReason::StaleSensor | FailsafeReason::InvalidSensor
+        );
+        if self.mode == Mode::Failsafe
+            && recoverable
+            && self.good_in_row >= self.cfg.recovery_frames
+        {
+            self.mode = Mode::Tracking;
+            self.reason = FailsafeReason::None;
+            self.reset_loop = true;
+        }
+        if self.mode != Mode::Tracking {
+            return Verdict::Idle;
+        }
+        if f.position_ned_m[2] > self.cfg.max_depth_m {
+            self.enter_failsafe(FailsafeReason::DepthLimit);
+            return Verdict::Envelope;
+        }
+        if f.attitude_rad[1].abs() > self.cfg.max_pitch_rad {
+            self.enter_failsafe(FailsafeReason::PitchLimit);
+            return Verdict::Envelope;
+        }
+        let period = self.cfg.loop_period_s;
+        // The rudders may move at most what the actuator can in the real time since the last
+        // command, and never more than one loop period's worth: after a held (rejected) frame
+        // the gap is two periods, but the actuator was told to hold during the first one.
+        Verdict::Track {
+            dt_s: clamp(gap_ms / 1000.0, 0.2 * period, 2.0 * period),
+            slew_dt_s: (gap_ms / 1000.0).min(period),
+        }
+    }
+}
