@@ -2,7 +2,7 @@
 # Lists the panic paths that make `cargo nopanic` fail: builds the check with a defined panic
 # handler (feature `locate-panics`), then prints, for every call into the panic machinery, the
 # inlined call stack at that site (innermost first). Needs llvm-objdump and llvm-symbolizer
-# (Debian's `llvm` package). Extra arguments go to cargo, e.g. `--features with-synthesis`.
+# (Debian's `llvm` package). Extra arguments go to cargo, e.g. `--features deliberate-panic`.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 target_dir="${CARGO_TARGET_DIR:-$here/target}"

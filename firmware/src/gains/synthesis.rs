@@ -30,7 +30,7 @@
 //! - Synthesis verifies its own result: the characteristic polynomial of the placed blocks
 //!   (Faddeev-LeVerrier) must match the requested poles.
 
-use super::linalg::{char_poly, poly_from_roots};
+use super::linalg::{char_poly, poly_from_roots, solve, top_left, SolveError};
 use crate::model::control_model::ControlModel;
 use nalgebra::{convert, RealField, SMatrix, SVector};
 
@@ -221,6 +221,15 @@ pub fn place_yaw<T: RealField + Copy>(
     Ok(k)
 }
 
+/// A failed solve for the sliding surface of `subsystem`: a singular closed loop is not
+/// controllable, a non-finite one a numerical failure.
+fn solve_error(e: SolveError, subsystem: &'static str) -> SynthesisError {
+    match e {
+        SolveError::Singular { .. } => SynthesisError::Uncontrollable(subsystem),
+        SolveError::NonFinite { .. } => SynthesisError::NonFinite(subsystem),
+    }
+}
+
 /// Full synthesis at scheduling speed `u_s`.
 pub fn synthesize<T: RealField + Copy>(
     model: &ControlModel<T>,
@@ -233,16 +242,12 @@ pub fn synthesize<T: RealField + Copy>(
     }
     // Surge + pitch.
     let (a1, b1) = surge_pitch_system(model, u_s);
-    let a11 = a1.fixed_view::<4, 4>(0, 0).into_owned();
-    let b11 = b1.fixed_view::<4, 2>(0, 0).into_owned();
+    let a11: SMatrix<T, 4, 4> = top_left(&a1);
+    let b11: SMatrix<T, 4, 2> = top_left(&b1);
     let k1 = place_surge_pitch(&a11, &b11, &tuning.surge_pitch_poles)?;
     let a11c = a11 - b11 * k1;
     let rhs = SVector::<T, 4>::new(T::zero(), T::zero(), T::zero(), -T::one());
-    let h_a = a11c
-        .transpose()
-        .lu()
-        .solve(&rhs)
-        .ok_or(SynthesisError::Uncontrollable("surge_pitch"))?;
+    let h_a = solve(&a11c.transpose(), &rhs).map_err(|e| solve_error(e, "surge_pitch"))?;
     let h1_raw = SVector::<T, 5>::new(T::zero(), h_a.y, h_a.z, h_a.w, T::one());
     let h1 = h1_raw / h1_raw.norm();
     let mut k1bar = SMatrix::<T, 2, 5>::zeros();
@@ -269,15 +274,15 @@ pub fn synthesize<T: RealField + Copy>(
 
     // Yaw.
     let (a2, b2) = yaw_system(model, u_s);
-    let a22 = a2.fixed_view::<2, 2>(0, 0).into_owned();
+    let a22: SMatrix<T, 2, 2> = top_left(&a2);
     let b22 = SVector::<T, 2>::new(b2.x, b2.y);
     let k2 = place_yaw(&a22, &b22, &tuning.yaw_poles)?;
     let a22c = a22 - b22 * k2.transpose();
-    let h_b = a22c
-        .transpose()
-        .lu()
-        .solve(&SVector::<T, 2>::new(T::zero(), -T::one()))
-        .ok_or(SynthesisError::Uncontrollable("yaw"))?;
+    let h_b = solve(
+        &a22c.transpose(),
+        &SVector::<T, 2>::new(T::zero(), -T::one()),
+    )
+    .map_err(|e| solve_error(e, "yaw"))?;
     let h2_raw = SVector::<T, 3>::new(h_b.x, h_b.y, T::one());
     let h2 = h2_raw / h2_raw.norm();
     let h2b = h2.dot(&b2);

@@ -1,4 +1,5 @@
-//! Link-time proof that the autopilot's loop and its wire path cannot panic.
+//! Link-time proof that the autopilot (start-up, every request, the loop) and its wire path
+//! cannot panic.
 //!
 //! # Design
 //! The panic handler calls `autopilot_must_not_panic`, which is declared here and defined
@@ -10,17 +11,14 @@
 //! [`core::hint::black_box`] in `main`, so they are compiled for arbitrary arguments: nothing is
 //! constant-folded from a call site. No autopilot is constructed.
 //!
-//! Checked: [`Autopilot::step`], [`Autopilot::board_tick`], [`FirmwareLink::tick`], the
-//! sensor path on the wire (the decoder for any byte stream, `step`, the encoder, a byte sink),
-//! and framing any vehicle-to-host message.
-//!
-//! Not checked: [`Autopilot::handle`], hence [`FirmwareLink::on_bytes`], and [`Autopilot::new`].
-//! A parameter upload to `handle` and `new` run gain synthesis, which is fallible start-up code
-//! and not the loop, and whose nalgebra LU solves keep panic paths (index assertions in
-//! `PermutationSequence::permute_rows`, `Matrix::swap_rows` and matrix views). The feature
-//! `with-synthesis` adds these three; that build is expected to fail until synthesis is
-//! panic-free. (Pruning the parameter arm from `handle` in a wrapper works only while LLVM
-//! happens to inline `handle` there, so it is not a gate.)
+//! Checked: [`Autopilot::new`] (vehicle and tuning validation, gain synthesis),
+//! [`Autopilot::handle`] for any message (sensor frames, mission uploads and pages, parameter
+//! uploads with their synthesis, commands, heartbeats), [`Autopilot::step`],
+//! [`Autopilot::board_tick`], the whole link ([`FirmwareLink::on_bytes`] and
+//! [`FirmwareLink::tick`]), the sensor path on the wire (the decoder for any byte stream,
+//! `step`, the encoder, a byte sink), and framing any vehicle-to-host message. Synthesis can be
+//! checked because it uses no nalgebra decomposition: `firmware::gains::linalg::solve` is a
+//! fixed-size elimination with checked pivots.
 //!
 //! The check is a proof about the source, so it builds at `opt-level = 3`, where LLVM inlines
 //! enough to discharge every bounds check on these paths; a branch that LLVM proved dead there
@@ -169,15 +167,13 @@ pub fn check_encode<'b>(msg: &HostBound, tx: &'b mut [u8]) -> Result<&'b [u8], F
     encode_host_bound(msg, tx)
 }
 
-/// Checked with `with-synthesis` only: the whole request handler, parameter uploads included.
-#[cfg(feature = "with-synthesis")]
+/// Checked: the whole request handler, every message kind (parameter uploads included).
 #[no_mangle]
 pub fn check_handle(ap: &mut Autopilot, msg: &VehicleBound) -> firmware::Replies {
     ap.handle(msg)
 }
 
-/// Checked with `with-synthesis` only: the whole link, bytes in, replies framed out.
-#[cfg(feature = "with-synthesis")]
+/// Checked: the whole link, bytes in, replies framed out.
 #[no_mangle]
 pub fn check_on_bytes(
     link: &mut FirmwareLink,
@@ -187,8 +183,7 @@ pub fn check_on_bytes(
     link.on_bytes(bytes, out)
 }
 
-/// Checked with `with-synthesis` only: start-up, with gain synthesis.
-#[cfg(feature = "with-synthesis")]
+/// Checked: start-up, with gain synthesis.
 #[no_mangle]
 pub fn check_new(
     params: firmware::model::VehicleParams,
@@ -213,12 +208,9 @@ fn main() -> ! {
     black_box(check_link_tick as fn(_, _, _) -> _);
     black_box(check_sensor_path as fn(_, _, _, _, _) -> _);
     black_box(check_encode as fn(_, _) -> _);
-    #[cfg(feature = "with-synthesis")]
-    {
-        black_box(check_handle as fn(_, _) -> _);
-        black_box(check_on_bytes as fn(_, _, _) -> _);
-        black_box(check_new as fn(_, _, _) -> _);
-    }
+    black_box(check_handle as fn(_, _) -> _);
+    black_box(check_on_bytes as fn(_, _, _) -> _);
+    black_box(check_new as fn(_, _, _) -> _);
     #[cfg(feature = "deliberate-panic")]
     black_box(check_deliberate_panic as fn(_) -> _);
     loop {
