@@ -2,7 +2,10 @@
 //! command answering frame k (matched by sequence number), then integrates one control
 //! period (docs/design.md, Lock-step, as PX4's lock-step does).
 
+mod observer;
 mod uploads;
+
+pub use observer::StepObserver;
 
 use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::session::{Capture, Session, SessionError};
@@ -86,44 +89,6 @@ pub fn firmware_link(s: &Scenario) -> Result<FirmwareLink> {
 /// [`firmware_link`] behind the in-process byte pipes.
 pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
     Ok(InProcessLink::new(firmware_link(s)?))
-}
-
-/// Sees a run as it goes: the live view and the pacing to wall-clock time
-/// (`crate::live`) are observers. An error from an observer ends the run.
-pub trait StepObserver {
-    /// Called once, after the handshake and the uploads, before the first step.
-    fn start(&mut self, _context: &RunContext) -> Result<()> {
-        Ok(())
-    }
-    /// Called with each step's sample, before the plant integrates the step.
-    fn step(&mut self, _sample: &Sample) -> Result<()> {
-        Ok(())
-    }
-}
-
-/// No observer.
-impl StepObserver for () {}
-
-/// The observer if there is one.
-impl<T: StepObserver> StepObserver for Option<T> {
-    fn start(&mut self, context: &RunContext) -> Result<()> {
-        self.as_mut().map_or(Ok(()), |o| o.start(context))
-    }
-    fn step(&mut self, sample: &Sample) -> Result<()> {
-        self.as_mut().map_or(Ok(()), |o| o.step(sample))
-    }
-}
-
-/// Both observers, the first one first.
-impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
-    fn start(&mut self, context: &RunContext) -> Result<()> {
-        self.0.start(context)?;
-        self.1.start(context)
-    }
-    fn step(&mut self, sample: &Sample) -> Result<()> {
-        self.0.step(sample)?;
-        self.1.step(sample)
-    }
 }
 
 /// Runs a scenario against the firmware in this process. The in-process firmware answers
