@@ -340,10 +340,11 @@ fn the_foxglove_layout_plots_fields_that_run_mcap_has() -> Result<()> {
             let (topic, rest) = value.split_once('.').context("topic.field")?;
             let field = rest.split(".@").next().unwrap_or(rest);
             let (_, schema) = schemas::for_topic(topic).with_context(|| value.to_string())?;
-            assert!(
-                schema["properties"].get(field).is_some(),
-                "{id}: {value} is not a field of {topic}"
-            );
+            // A nested field (`host.crc_errors`) through the nested objects' properties.
+            let found = field
+                .split('.')
+                .try_fold(&schema, |s, name| s["properties"].get(name));
+            assert!(found.is_some(), "{id}: {value} is not a field of {topic}");
             plotted += 1;
         }
     }
