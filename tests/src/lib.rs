@@ -1,6 +1,9 @@
 //! Cross-crate integration tests (closed loop, faults, protocol) live in `tests/tests/`;
 //! this library holds their shared helpers.
 
+#[cfg(target_os = "linux")]
+pub mod pty_board;
+
 use host_sim::runner::{run_in_process, RunOptions, RunOutput};
 use host_sim::scenario::Scenario;
 
