@@ -16,4 +16,5 @@ pub mod scenario_check;
 pub mod seabed;
 pub mod sensors;
 pub mod survey;
+pub mod truth_path;
 pub mod vehicle;

@@ -15,8 +15,8 @@ use crate::report::{mode_code, summarize, ActuatorLimits, LinkStep, RunContext, 
 use crate::scenario::Scenario;
 use crate::scenario_check::tuning_refusal;
 use crate::sensors::{time_ms, SensorModel};
+use crate::truth_path::TruthLeg;
 use anyhow::{anyhow, Context, Result};
-use firmware::guidance::LegFrame;
 use firmware::link::FirmwareLink;
 use firmware::model::VehicleParams;
 use firmware::{Autopilot, DEFAULT_TUNING};
@@ -179,9 +179,9 @@ pub fn run_observed<L: Link>(
         .iter()
         .map(|w| w.position_ned_m)
         .collect();
-    let legs: Vec<Option<LegFrame>> = waypoints
+    let legs: Vec<Option<TruthLeg>> = waypoints
         .windows(2)
-        .map(|p| LegFrame::new(p[0].map(|x| x as f32), p[1].map(|x| x as f32)))
+        .map(|p| TruthLeg::new(p[0], p[1]))
         .collect();
     let mut samples = Vec::with_capacity(steps as usize + 1);
     let mut last_tel = None;
@@ -337,15 +337,15 @@ fn sample(
     cmd: &protocol::ActuatorCommand,
     tel: Option<&Telemetry>,
     leg_index: usize,
-    legs: &[Option<LegFrame>],
+    legs: &[Option<TruthLeg>],
 ) -> Sample {
     // Truth path errors on the vehicle's active leg (the firmware's own view is in telemetry).
-    let pos = [x.eta[0] as f32, x.eta[1] as f32, x.eta[2] as f32];
+    let pos = [x.eta[0], x.eta[1], x.eta[2]];
     let e = legs
         .get(leg_index)
         .copied()
         .flatten()
-        .map(|l| l.errors(&pos, &[0.0; 3]))
+        .map(|l| l.errors(&pos))
         .unwrap_or_default();
     let act = plant.actuator_position();
     let tv = |f: fn(&Telemetry) -> f32| tel.map_or(f64::NAN, |t| f64::from(f(t)));
@@ -367,9 +367,9 @@ fn sample(
         thrust_n: plant.thrust_n(),
         delta_d_rad: act.dive_rudder_rad,
         delta_s_rad: act.steering_rudder_rad,
-        cross_track_m: f64::from(e.cross_m),
-        vertical_track_m: f64::from(e.vertical_m),
-        along_track_m: f64::from(e.along_m),
+        cross_track_m: e.cross_m,
+        vertical_track_m: e.vertical_m,
+        along_track_m: e.along_m,
         theta_los_rad: tv(|t| t.los_rad[0]),
         psi_los_rad: tv(|t| t.los_rad[1]),
         theta_d_rad: tv(|t| t.reference[0]),
