@@ -39,6 +39,7 @@ const WAYPOINTS: [[f32; 3]; 3] = [[0.0, 0.0, 20.0], [200.0, 0.0, 20.0], [200.0, 
 
 fn wp(k: usize) -> Waypoint {
     Waypoint {
+        vertical: protocol::VerticalReference::Depth,
         position_ned_m: WAYPOINTS[k],
         speed_mps: 1.5,
     }
@@ -83,6 +84,7 @@ struct Kinematic {
 impl Kinematic {
     fn frame(&self, k: u32) -> SensorFrame {
         SensorFrame {
+            altitude_m: None,
             seq: k,
             time_ms: k * 100,
             position_ned_m: self.pos,

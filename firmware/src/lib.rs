@@ -16,7 +16,7 @@
 //! use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 //! use protocol::{
 //!     valid, Command, CommandRequest, HostBound, MissionUpload, Mode, SensorFrame, VehicleBound,
-//!     Waypoint, HEARTBEAT,
+//!     VerticalReference, Waypoint, HEARTBEAT,
 //! };
 //!
 //! let toml = include_str!("../../host-sim/vehicles/hugin-1000.toml");
@@ -26,7 +26,11 @@
 //!
 //! // Arming needs a compatible heartbeat from the host and a mission.
 //! ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
-//! let wp = |n: f32, e: f32| Waypoint { position_ned_m: [n, e, 20.0], speed_mps: 1.5 };
+//! let wp = |n: f32, e: f32| Waypoint {
+//!     position_ned_m: [n, e, 20.0],
+//!     speed_mps: 1.5,
+//!     vertical: VerticalReference::Depth,
+//! };
 //! let mission = MissionUpload {
 //!     seq: 1,
 //!     lookahead_horizontal_m: 20.0,
@@ -51,6 +55,7 @@
 //!     water_velocity_body_mps: None,
 //!     rates_body_radps: [0.0; 3],
 //!     valid: valid::ALL,
+//!     altitude_m: None,
 //! };
 //! let replies = ap.handle(&VehicleBound::Sensor(frame));
 //! let Some(HostBound::Actuator(cmd)) = replies.first() else {
@@ -85,6 +90,7 @@ pub mod config;
 pub mod control;
 pub mod gains;
 pub mod guidance;
+pub mod limits;
 pub mod link;
 pub mod math;
 pub mod model;

@@ -18,10 +18,11 @@
 //!   pulse-to-RPM law is an open-loop approximation: an ESC without speed governing needs its
 //!   throttle curve calibrated against measured RPM.
 //! - **Safe by construction.** A NaN or infinite command, a mode other than
-//!   [`Mode::Tracking`], or a calibration that [`PwmCalibration::validate`] would reject all
-//!   give the neutral pulse: the autopilot's Idle, Armed, Complete and Failsafe outputs are
-//!   neutral by contract (propeller stopped, rudders neutral), and the output stage enforces
-//!   that contract rather than trusting it. Every `f32` has a defined pulse; finite inputs map
+//!   [`Mode::Tracking`] (except a failsafe's controlled ascent, status bit `SURFACING`), or a
+//!   calibration that [`PwmCalibration::validate`] would reject all give the neutral pulse:
+//!   the autopilot's Idle, Armed, Complete and `Stop` Failsafe outputs are neutral by contract
+//!   (propeller stopped, rudders neutral), and the output stage enforces that contract rather
+//!   than trusting it. Every `f32` has a defined pulse; finite inputs map
 //!   monotonically (non-decreasing, or non-increasing for a [`reversed`] channel).
 //! - **Duty.** [`duty`] = round(pulse × max_duty / period): the timer's resolution is the
 //!   HAL's business; a 1 MHz timer tick with a 20 000-count period makes the duty the pulse in
@@ -212,10 +213,16 @@ impl PwmCalibration {
         }
     }
 
-    /// The pulses for `cmd` (module docs): mapped in [`Mode::Tracking`], neutral in every
-    /// other mode.
+    /// The pulses for `cmd` (module docs): mapped in [`Mode::Tracking`] and in a failsafe's
+    /// controlled ascent (status bit `SURFACING`), neutral in every other case.
     pub fn pulses(&self, cmd: &ActuatorCommand) -> Pulses {
+        let ascent = cmd.mode == Mode::Failsafe && cmd.status & protocol::status::SURFACING != 0;
         match cmd.mode {
+            _ if ascent => Pulses {
+                dive_rudder_us: self.dive_rudder.pulse_us(cmd.dive_rudder_rad),
+                steering_rudder_us: self.steering_rudder.pulse_us(cmd.steering_rudder_rad),
+                thruster_us: self.thruster.pulse_us(cmd.rpm),
+            },
             Mode::Tracking => Pulses {
                 dive_rudder_us: self.dive_rudder.pulse_us(cmd.dive_rudder_rad),
                 steering_rudder_us: self.steering_rudder.pulse_us(cmd.steering_rudder_rad),

@@ -6,8 +6,10 @@
 use crate::config::AutopilotConfig;
 use crate::control::{Demands, LoopGains};
 use crate::gains::{SynthesisError, SynthesisTuning, TuningError};
+use crate::guidance::altitude::VerticalMode;
 use crate::guidance::{
-    MissionError, MissionStart, Waypoint, WaypointPage, MISSION_WINDOW_WAYPOINTS, PAGE_WAYPOINTS,
+    MissionError, MissionStart, Vertical, Waypoint, WaypointPage, MISSION_WINDOW_WAYPOINTS,
+    PAGE_WAYPOINTS,
 };
 use heapless::Vec;
 use protocol::{
@@ -24,6 +26,21 @@ pub fn waypoint(w: &protocol::Waypoint) -> Waypoint {
     Waypoint {
         position_ned_m: w.position_ned_m,
         speed_mps: w.speed_mps,
+        vertical: match w.vertical {
+            protocol::VerticalReference::Depth => Vertical::Depth,
+            protocol::VerticalReference::Altitude(a) => Vertical::Altitude(a),
+        },
+    }
+}
+
+/// The wire's name of what the vertical guidance tracked (`surfacing`: the failsafe's
+/// controlled ascent).
+pub fn vertical_mode(m: VerticalMode, surfacing: bool) -> protocol::VerticalMode {
+    match m {
+        _ if surfacing => protocol::VerticalMode::Surfacing,
+        VerticalMode::Depth => protocol::VerticalMode::Depth,
+        VerticalMode::Altitude => protocol::VerticalMode::Altitude,
+        VerticalMode::BottomLockLost => protocol::VerticalMode::BottomLockLost,
     }
 }
 
@@ -111,6 +128,9 @@ impl From<MissionError> for NackReason {
             MissionError::ZeroLengthLeg { .. } => NackReason::ZeroLengthLeg,
             MissionError::BadGeometry { .. } => NackReason::BadGeometry,
             MissionError::BadSpeed { .. } => NackReason::BadSpeed,
+            MissionError::BadAltitude { .. } | MissionError::SlopedAltitudeLeg { .. } => {
+                NackReason::BadGeometry
+            }
             MissionError::MoreThanAnnounced { .. } => NackReason::WaypointCount,
             MissionError::PageOutOfOrder { .. } => NackReason::PageOutOfOrder,
             MissionError::WindowFull { .. } => NackReason::WindowFull,
@@ -199,6 +219,7 @@ mod tests {
     #[test]
     fn an_upload_keeps_every_value() {
         let w = protocol::Waypoint {
+            vertical: protocol::VerticalReference::Altitude(12.5),
             position_ned_m: [1.0, -2.0, 3.5],
             speed_mps: 1.25,
         };
@@ -219,7 +240,8 @@ mod tests {
         assert!(m
             .waypoints
             .iter()
-            .all(|v| v.position_ned_m == w.position_ned_m));
+            .all(|v| v.position_ned_m == w.position_ned_m
+                && v.vertical == crate::guidance::Vertical::Altitude(12.5)));
         assert_eq!((m.lookahead_vertical_m, m.total_waypoints), (15.0, 40));
         let p = waypoint_page(&MissionPage {
             seq: 3,

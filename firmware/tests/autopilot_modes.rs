@@ -107,6 +107,7 @@ fn mission(points: &[[f32; 3]]) -> MissionUpload {
     for p in points {
         waypoints
             .push(Waypoint {
+                vertical: protocol::VerticalReference::Depth,
                 position_ned_m: *p,
                 speed_mps: 1.5,
             })
@@ -144,6 +145,7 @@ fn start_tracking(ap: &mut Autopilot, m: &MissionUpload) {
 fn cruise(k: u32) -> SensorFrame {
     let t = k as f32 * 0.1;
     SensorFrame {
+        altitude_m: None,
         seq: k,
         time_ms: k * 100,
         position_ned_m: [40.0 + 0.4 * t, 25.0 - 0.05 * t, 112.0 - 0.02 * t],
@@ -543,6 +545,7 @@ fn seventeen_waypoints_never_reach_the_autopilot() {
             total_waypoints: 100,
             waypoints: (0..n)
                 .map(|i| Waypoint {
+                    vertical: protocol::VerticalReference::Depth,
                     position_ned_m: [100.0 * i as f32, 0.0, 100.0],
                     speed_mps: 1.5,
                 })

@@ -73,6 +73,7 @@ fn mission(points: &[[f32; 3]]) -> MissionUpload {
         waypoints: points
             .iter()
             .map(|p| Waypoint {
+                vertical: protocol::VerticalReference::Depth,
                 position_ned_m: *p,
                 speed_mps: 1.5,
             })
@@ -111,6 +112,7 @@ fn tracking() -> Autopilot {
 fn cruise(k: u32) -> SensorFrame {
     let t = k as f32 * 0.1;
     SensorFrame {
+        altitude_m: None,
         seq: k,
         time_ms: k * 100,
         position_ned_m: [40.0 + 0.4 * t, -20.0 + 0.05 * t, 90.0 + 0.02 * t],
@@ -554,6 +556,7 @@ fn rudder_commands_respect_the_slew_rate_for_the_actual_frame_interval() {
         time_ms += gap;
         let side = if (k / 150) % 2 == 0 { -60.0 } else { 60.0 };
         let f = SensorFrame {
+            altitude_m: None,
             seq: k,
             time_ms,
             position_ned_m: [100.0 + 0.1 * k as f32, side, 100.0 - side * 0.66],
@@ -599,6 +602,7 @@ fn rudder_commands_respect_the_slew_rate_for_the_actual_frame_interval() {
 /// A frame 20 m starboard of the leg, heading 0.3 rad off it, at 1.2 m/s over ground.
 fn water_frame(k: u32, water: Option<[f32; 3]>) -> SensorFrame {
     SensorFrame {
+        altitude_m: None,
         seq: k,
         time_ms: 100 * k,
         position_ned_m: [100.0 + 0.12 * k as f32, 20.0, 100.0],
@@ -785,6 +789,7 @@ fn in_box(unit: &[f32; 12]) -> [f32; 12] {
 
 fn frame_of(seq: u32, time_ms: u32, x: &[f32; 12], flags: u8) -> SensorFrame {
     SensorFrame {
+        altitude_m: None,
         seq,
         time_ms,
         position_ned_m: [x[0], x[1], x[2]],
@@ -1270,6 +1275,7 @@ fn rudder_slew_is_physical_for_fast_frames_and_after_a_held_frame() {
     let c = cfg();
     let mut ap = tracking();
     let frame = |k: u32, time_ms: u32| SensorFrame {
+        altitude_m: None,
         seq: k,
         time_ms,
         position_ned_m: [100.0 + 0.1 * k as f32, -60.0, 140.0],

@@ -402,6 +402,7 @@ fn tracking() -> Autopilot {
         waypoints: [[0.0, 0.0, 100.0], [2000.0, 0.0, 100.0]]
             .iter()
             .map(|p| Waypoint {
+                vertical: protocol::VerticalReference::Depth,
                 position_ned_m: *p,
                 speed_mps: LEG_SPEED,
             })
@@ -422,6 +423,7 @@ fn tracking() -> Autopilot {
 /// Frame k: on the path (500 m along, level, heading north, no rates), surge speed `u`.
 fn frame(k: u32, u: f32) -> SensorFrame {
     SensorFrame {
+        altitude_m: None,
         seq: k,
         time_ms: k * 100,
         position_ned_m: [500.0, 0.0, 100.0],

@@ -24,6 +24,7 @@ fn reply(ap: &mut Autopilot, msg: VehicleBound) -> Result<(), NackReason> {
 
 fn wp(p: [f32; 3]) -> Waypoint {
     Waypoint {
+        vertical: protocol::VerticalReference::Depth,
         position_ned_m: p,
         speed_mps: 1.5,
     }
@@ -67,6 +68,7 @@ fn command(ap: &mut Autopilot, command: Command) -> Result<(), NackReason> {
 /// Frame `k` with the vehicle at `pos`, cruising at 1.5 m/s.
 fn frame(k: u32, pos: [f32; 3]) -> SensorFrame {
     SensorFrame {
+        altitude_m: None,
         seq: k,
         time_ms: k * 100,
         position_ned_m: pos,

@@ -670,6 +670,7 @@ mod tests {
         let (mut nan, mut back) = (0, 0);
         for k in 1..=5000u32 {
             let mut f = SensorFrame {
+                altitude_m: None,
                 seq: k,
                 time_ms: k * 100,
                 position_ned_m: [k as f32; 3],

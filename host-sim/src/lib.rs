@@ -1,8 +1,10 @@
 //! HUGIN 6-DOF simulator library.
 pub mod actuators;
+pub mod dvl;
 pub mod environment;
 pub mod faults;
 pub mod formats;
+pub mod limits_config;
 pub mod link;
 pub mod live;
 pub mod mission_stream;

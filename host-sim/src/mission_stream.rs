@@ -114,6 +114,7 @@ mod tests {
     fn stream(n: usize) -> MissionStream {
         let w = (0..n)
             .map(|i| Waypoint {
+                vertical: protocol::VerticalReference::Depth,
                 position_ned_m: [i as f32, 0.0, 0.0],
                 speed_mps: 1.0,
             })

@@ -40,6 +40,10 @@ pub struct WaypointConfig {
     /// Speed on the leg ending here, m/s, (0, the vehicle's top speed]. The first way-point ends no leg: its
     /// speed is only checked finite (as the firmware does) and is not used.
     pub speed_mps: f64,
+    /// Altitude above the seabed to hold on the leg ending here, m (needs a `[seabed]`; the
+    /// leg must be level); absent: the leg follows the way-points' depths.
+    #[serde(default)]
+    pub altitude_m: Option<f64>,
 }
 
 /// The mission uploaded at start: either `waypoints` or a `[mission.survey]` pattern (which
@@ -120,6 +124,18 @@ pub struct Scenario {
     /// Injected link and sensor faults (default: none).
     #[serde(default)]
     pub faults: crate::faults::FaultConfig,
+    /// The seabed (default: none, an infinitely deep sea without DVL altitude).
+    #[serde(default)]
+    pub seabed: Option<crate::seabed::SeabedConfig>,
+    /// The DVL's altitude model (used with a `[seabed]`).
+    #[serde(default)]
+    pub dvl: crate::dvl::DvlConfig,
+    /// Operational limits uploaded at start (default: the firmware's built-in limits).
+    #[serde(default)]
+    pub limits: Option<crate::limits_config::LimitsConfig>,
+    /// The seabed loaded and checked by the loader.
+    #[serde(skip)]
+    pub seabed_grid: Option<std::sync::Arc<crate::seabed::SeabedGrid>>,
     /// Directory the relative paths are resolved against (set by the loader).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -272,6 +288,10 @@ impl Scenario {
             .map(|w| protocol::Waypoint {
                 position_ned_m: w.position_ned_m.map(|x| x as f32),
                 speed_mps: w.speed_mps as f32,
+                vertical: match w.altitude_m {
+                    Some(a) => protocol::VerticalReference::Altitude(a as f32),
+                    None => protocol::VerticalReference::Depth,
+                },
             })
             .collect()
     }

@@ -11,7 +11,9 @@
 //! 5. `tuning`: the firmware's `validate_tuning` at the scenario's loop period;
 //! 6. `integrator`, `current`, `sensors`, `faults` and `mismatch` (their own validators;
 //!    `faults.outages_s` here, to name the index);
-//! 7. the vehicle file (`crate::vehicle`), and gain synthesis of the tuning for it.
+//! 7. `dvl`, `seabed` and the altitude legs (`crate::seabed::check`);
+//! 8. the vehicle file (`crate::vehicle`), and gain synthesis of the tuning for it;
+//! 9. `limits`, with the firmware's `validate_limits` for the vehicle's propeller.
 //!
 //! Every message names the field with its index, the value and the allowed range; the loader
 //! prefixes the file.
@@ -63,7 +65,17 @@ pub fn prepare(s: &mut Scenario) -> Result<(), String> {
     let tuning = s.tuning();
     validate_tuning(&tuning, cfg.loop_period_s).map_err(|e| format!("tuning.{e}"))?;
     check_environment(s)?;
-    check_vehicle(s)
+    crate::seabed::check::prepare(s)?;
+    check_vehicle(s)?;
+    if let Some(l) = &s.limits {
+        let rpm_max = s
+            .nominal_vehicle()
+            .map_err(|e| e.to_string())?
+            .actuation
+            .rpm_max;
+        l.check(rpm_max)?;
+    }
+    Ok(())
 }
 
 /// `field = value is out of range why` unless `ok` and `value` is finite.

@@ -291,6 +291,7 @@ pub fn time_ms(time_s: f64) -> u32 {
 
 fn frame(seq: u32, time_s: f64, ch: &[[f64; 3]; 5], water_track: bool) -> SensorFrame {
     SensorFrame {
+        altitude_m: None,
         seq,
         time_ms: time_ms(time_s),
         position_ned_m: to_f32(&ch[0]),

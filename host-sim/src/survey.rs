@@ -167,6 +167,7 @@ impl SurveyConfig {
         };
         let [n0, e0] = self.origin_ne_m;
         let point = |offset_m: f64, along_m: f64| WaypointConfig {
+            altitude_m: None,
             position_ned_m: [
                 n0 + offset_m * side[0] + along_m * along[0],
                 e0 + offset_m * side[1] + along_m * along[1],

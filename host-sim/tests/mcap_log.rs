@@ -83,6 +83,7 @@ fn samples() -> Vec<Sample> {
                     injected_corrupted_up: 13,
                     injected_corrupted_down: 14,
                 },
+                ..no_seabed()
             }
         })
         .collect()
@@ -350,4 +351,15 @@ fn the_foxglove_layout_plots_fields_that_run_mcap_has() -> Result<()> {
     }
     assert!(plotted >= 15, "only {plotted} series");
     Ok(())
+}
+
+/// The seabed fields of a run without a seabed (the rest is set by the caller).
+fn no_seabed() -> Sample {
+    Sample {
+        altitude_m: f64::NAN,
+        altitude_measured_m: f64::NAN,
+        seabed_down_m: f64::NAN,
+        vertical_mode: host_sim::report::vertical_mode_code(Some(protocol::VerticalMode::Depth)),
+        ..Sample::default()
+    }
 }

@@ -38,7 +38,7 @@ pub use size::*;
 
 /// Protocol version carried in the heartbeat. Bump it for changes the fingerprint cannot see:
 /// units, frames, meaning of flag bits or enum variants, value ranges.
-pub const PROTOCOL_VERSION: u16 = 1;
+pub const PROTOCOL_VERSION: u16 = 2;
 
 /// Schema fingerprint carried in the heartbeat: a compile-time hash of the message layout, see
 /// [`fingerprint`]. It changes by itself whenever a wire type changes.

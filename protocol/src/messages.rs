@@ -53,6 +53,20 @@ pub struct SensorFrame {
     pub rates_body_radps: [f32; 3],
     /// Validity flags, see [`valid`].
     pub valid: u8,
+    /// Altitude above the seabed in metres (>= 0) from the DVL's bottom track, measured along
+    /// the vertical of the NED frame. `None` when the DVL has no bottom lock (out of range,
+    /// dropout) or the vehicle has no DVL.
+    pub altitude_m: Option<f32>,
+}
+
+/// Vertical reference of the leg that ends at a way-point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
+pub enum VerticalReference {
+    /// Follow the way-points' down coordinates: the paper's vertical path.
+    Depth,
+    /// Hold this altitude above the seabed in metres (> 0), as measured by the DVL. The leg's
+    /// down coordinates are then not tracked; the way-point is reached in the horizontal plane.
+    Altitude(f32),
 }
 
 /// One way-point of a mission.
@@ -62,6 +76,8 @@ pub struct Waypoint {
     pub position_ned_m: [f32; 3],
     /// Desired surge speed in m/s on the leg that ends at this way-point (> 0).
     pub speed_mps: f32,
+    /// Vertical reference on the leg that ends at this way-point.
+    pub vertical: VerticalReference,
 }
 
 /// A new mission: the guidance geometry, the mission's length and its first way-points. The
@@ -115,6 +131,65 @@ pub struct ControllerTuning {
     pub pitch_reference_limit_rad: f32,
     /// Integral-LOS gain (1/s); 0 disables integral LOS.
     pub integral_los_gain: f32,
+}
+
+/// What the autopilot does when an operational limit is violated (or on any failsafe).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
+pub enum FailsafeAction {
+    /// Propeller stopped, rudders neutral (a positively buoyant vehicle rises by itself).
+    Stop,
+    /// Controlled ascent: propeller at `rpm` (> 0), dive rudder driving the pitch to
+    /// `pitch_rad` (nose up, > 0), heading held, until the depth is below 1 m; then as `Stop`.
+    Surface {
+        /// Propeller speed during the ascent, revolutions per minute.
+        rpm: f32,
+        /// Pitch reference of the ascent, radians (nose up).
+        pitch_rad: f32,
+    },
+}
+
+/// Where the vehicle may be, in the local NED frame's horizontal plane.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
+pub enum OperatingArea {
+    /// No horizontal limit.
+    Unlimited,
+    /// An axis-aligned box: north within `north_m` = [min, max] and east within `east_m`,
+    /// metres, min < max.
+    Box {
+        /// North bounds [min, max], metres.
+        north_m: [f32; 2],
+        /// East bounds [min, max], metres.
+        east_m: [f32; 2],
+    },
+}
+
+/// Operational limits: the envelope whose violation is a failsafe, and the failsafe action.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
+pub struct OperationalLimits {
+    /// Maximum depth, metres (> 0).
+    pub max_depth_m: f32,
+    /// Minimum altitude above the seabed while the DVL has bottom lock, metres (>= 0; 0 never
+    /// trips).
+    pub min_altitude_m: f32,
+    /// Maximum |pitch|, radians (0, 1.5].
+    pub max_pitch_rad: f32,
+    /// Maximum |vertical speed| (rate of change of depth over ground), m/s (> 0).
+    pub max_vertical_speed_mps: f32,
+    /// Horizontal operating area.
+    pub area: OperatingArea,
+    /// What a failsafe does.
+    pub action: FailsafeAction,
+    /// Release the drop weight on failsafe (status bit [`status::DROP_WEIGHT`]).
+    pub drop_weight: bool,
+}
+
+/// An operational-limits upload request.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema)]
+pub struct LimitsUpload {
+    /// Request sequence number, echoed in the ack/nack.
+    pub seq: u32,
+    /// The new limits; validated before they take effect.
+    pub limits: OperationalLimits,
 }
 
 /// Operator commands.
@@ -178,6 +253,8 @@ pub enum VehicleBound {
     Heartbeat(Heartbeat),
     /// The next way-points of the loaded mission.
     MissionPage(MissionPage),
+    /// New operational limits.
+    Limits(LimitsUpload),
 }
 
 /// Autopilot modes.
@@ -192,7 +269,8 @@ pub enum Mode {
     Tracking,
     /// Last way-point reached: propeller stopped, rudders neutral.
     Complete,
-    /// Safe state: propeller stopped, rudders neutral (a positively buoyant AUV surfaces).
+    /// Safe state: the failsafe action of the operational limits, `Stop` by default (propeller
+    /// stopped, rudders neutral; a positively buoyant AUV surfaces) or `Surface`.
     Failsafe,
 }
 
@@ -212,6 +290,26 @@ pub enum FailsafeReason {
     DepthLimit,
     /// Pitch beyond the operating envelope.
     PitchLimit,
+    /// Altitude above the seabed below the minimum (with bottom lock).
+    AltitudeLimit,
+    /// Vertical speed beyond the operating envelope.
+    VerticalSpeedLimit,
+    /// Position outside the operating area.
+    AreaLimit,
+}
+
+/// Which vertical reference the guidance is tracking.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum VerticalMode {
+    /// The leg's depth path.
+    Depth,
+    /// Altitude above the seabed from the DVL.
+    Altitude,
+    /// Altitude leg without bottom lock: depth hold at the last safe depth.
+    BottomLockLost,
+    /// Controlled ascent of the `Surface` failsafe action.
+    Surfacing,
 }
 
 /// Bit flags of [`ActuatorCommand::status`].
@@ -229,6 +327,11 @@ pub mod status {
     /// The active leg's end way-point is reached but the next way-points of the mission have
     /// not arrived yet: the vehicle holds the active leg's line beyond its end.
     pub const MISSION_STARVED: u8 = 1 << 5;
+    /// Release the drop weight (failsafe with `OperationalLimits::drop_weight`).
+    pub const DROP_WEIGHT: u8 = 1 << 6;
+    /// Failsafe with the `Surface` action: the command drives the controlled ascent (an
+    /// output stage passes it through instead of going neutral).
+    pub const SURFACING: u8 = 1 << 7;
 }
 
 /// The autopilot's answer to one sensor frame.
@@ -286,6 +389,8 @@ pub struct Telemetry {
     pub rejected_frames: u32,
     /// The vehicle-side receiver's link counters.
     pub link: LinkCounters,
+    /// The vertical reference tracked in this step.
+    pub vertical_mode: VerticalMode,
 }
 
 /// Why a request was refused.
@@ -320,6 +425,8 @@ pub enum NackReason {
     /// The vehicle's mission window has no room for the page yet; send it again after the
     /// vehicle has moved on (at least one leg).
     WindowFull,
+    /// An operational limit or failsafe-action value is out of its range.
+    BadLimits,
 }
 
 /// Messages from the vehicle autopilot to the host.

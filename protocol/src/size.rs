@@ -52,9 +52,11 @@ const fn max(a: usize, b: usize) -> usize {
     }
 }
 
-// The `Option` tag (one byte, `01` for `Some`) before the water-track velocity.
-const SENSOR_FRAME: usize = U32 + U32 + 12 * F32 + (TAG + 3 * F32) + U8;
-const WAYPOINT: usize = 4 * F32;
+// The `Option` tag (one byte, `01` for `Some`) before the water-track velocity and before the
+// altitude.
+const SENSOR_FRAME: usize = U32 + U32 + 12 * F32 + (TAG + 3 * F32) + U8 + (TAG + F32);
+// The vertical reference's largest variant: `Altitude(f32)`.
+const WAYPOINT: usize = 4 * F32 + (TAG + F32);
 const WAYPOINT_PAGE: usize = varint_len(MAX_PAGE_WAYPOINTS) + MAX_PAGE_WAYPOINTS * WAYPOINT;
 const MISSION_UPLOAD: usize = U32 + 3 * F32 + U32 + WAYPOINT_PAGE;
 const MISSION_PAGE: usize = U32 + U32 + WAYPOINT_PAGE;
@@ -66,7 +68,10 @@ const HEARTBEAT: usize = U16 + U32;
 const ACTUATOR_COMMAND: usize = U32 + 3 * F32 + TAG + U8;
 const LINK_COUNTERS: usize = 5 * U32;
 const TELEMETRY: usize =
-    U32 + TAG + TAG + U32 + 3 * F32 + 2 * F32 + 3 * F32 + 2 * F32 + U32 + LINK_COUNTERS;
+    U32 + TAG + TAG + U32 + 3 * F32 + 2 * F32 + 3 * F32 + 2 * F32 + U32 + LINK_COUNTERS + TAG;
+// Largest area: `Box` (4 floats); largest action: `Surface` (2 floats); the drop-weight bool.
+const OPERATIONAL_LIMITS: usize = 4 * F32 + (TAG + 4 * F32) + (TAG + 2 * F32) + U8;
+const LIMITS_UPLOAD: usize = U32 + OPERATIONAL_LIMITS;
 
 /// Largest postcard payload of `VehicleBound::Sensor`, bytes.
 pub const MAX_SENSOR_PAYLOAD: usize = TAG + SENSOR_FRAME;
@@ -76,6 +81,8 @@ pub const MAX_MISSION_PAYLOAD: usize = TAG + MISSION_UPLOAD;
 pub const MAX_MISSION_PAGE_PAYLOAD: usize = TAG + MISSION_PAGE;
 /// Largest postcard payload of `VehicleBound::Params`, bytes.
 pub const MAX_PARAMS_PAYLOAD: usize = TAG + PARAM_UPLOAD;
+/// Largest postcard payload of `VehicleBound::Limits`, bytes.
+pub const MAX_LIMITS_PAYLOAD: usize = TAG + LIMITS_UPLOAD;
 /// Largest postcard payload of `VehicleBound::Command`, bytes.
 pub const MAX_COMMAND_PAYLOAD: usize = TAG + COMMAND_REQUEST;
 /// Largest postcard payload of a heartbeat (either direction), bytes.
@@ -97,6 +104,8 @@ pub const MAX_MISSION_FRAME: usize = frame_len(MAX_MISSION_PAYLOAD);
 pub const MAX_MISSION_PAGE_FRAME: usize = frame_len(MAX_MISSION_PAGE_PAYLOAD);
 /// Largest on-wire parameter upload, bytes including the delimiter.
 pub const MAX_PARAMS_FRAME: usize = frame_len(MAX_PARAMS_PAYLOAD);
+/// Largest on-wire operational-limits upload, bytes including the delimiter.
+pub const MAX_LIMITS_FRAME: usize = frame_len(MAX_LIMITS_PAYLOAD);
 /// Largest on-wire command request, bytes including the delimiter.
 pub const MAX_COMMAND_FRAME: usize = frame_len(MAX_COMMAND_PAYLOAD);
 /// Largest on-wire heartbeat (either direction), bytes including the delimiter.
@@ -118,7 +127,7 @@ pub const MAX_VEHICLE_BOUND_PAYLOAD: usize = max(
     ),
     max(
         max(MAX_PARAMS_PAYLOAD, MAX_COMMAND_PAYLOAD),
-        MAX_HEARTBEAT_PAYLOAD,
+        max(MAX_HEARTBEAT_PAYLOAD, MAX_LIMITS_PAYLOAD),
     ),
 );
 /// Largest postcard payload of any [`HostBound`](crate::HostBound) message, bytes.

@@ -9,7 +9,7 @@ use protocol::*;
 /// Pinned value. If this fails, the wire schema changed: update SPEC.md (section 8 and the
 /// heartbeat examples), this constant, and tell every peer; bump `PROTOCOL_VERSION` too if
 /// the meaning of existing fields changed.
-const PINNED_FINGERPRINT: u32 = 0xfaf8_2b51;
+const PINNED_FINGERPRINT: u32 = 0xaa3b_8fe2;
 
 #[test]
 fn fingerprint_is_pinned() {
@@ -33,6 +33,7 @@ struct SensorMirror {
     water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
+    altitude_m: Option<f32>,
 }
 
 #[derive(Schema)]
@@ -45,6 +46,7 @@ struct SensorSwapped {
     water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
+    altitude_m: Option<f32>,
 }
 
 #[derive(Schema)]
@@ -57,6 +59,7 @@ struct SensorExtraField {
     water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
+    altitude_m: Option<f32>,
     depth_m: f32,
 }
 
@@ -70,6 +73,7 @@ struct SensorNarrowSeq {
     water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
+    altitude_m: Option<f32>,
 }
 
 #[derive(Schema)]
@@ -82,6 +86,7 @@ struct SensorShortArray {
     water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     valid: u8,
+    altitude_m: Option<f32>,
 }
 
 #[derive(Schema)]
@@ -94,6 +99,7 @@ struct SensorRenamed {
     water_velocity_body_mps: Option<[f32; 3]>,
     rates_body_radps: [f32; 3],
     flags: u8,
+    altitude_m: Option<f32>,
 }
 
 // Mirror of `Mode` and a variant-reordered mutant.

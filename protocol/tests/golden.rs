@@ -127,8 +127,9 @@ fn typical_sizes_quoted_in_spec() {
             .map(|(_, m)| m.frame().len())
             .unwrap()
     };
-    assert_eq!(len("sensor"), 74);
+    assert_eq!(len("sensor"), 79);
     assert_eq!(len("actuator"), 23);
-    assert_eq!(len("mission"), 70);
-    assert_eq!(len("mission-page"), 26);
+    assert_eq!(len("mission"), 73);
+    assert_eq!(len("mission-page"), 31);
+    assert_eq!(len("limits"), 51);
 }

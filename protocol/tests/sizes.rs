@@ -49,6 +49,7 @@ fn worst_case_payloads_equal_the_payload_constants() {
         MAX_PARAMS_PAYLOAD,
         MAX_COMMAND_PAYLOAD,
         MAX_HEARTBEAT_PAYLOAD,
+        MAX_LIMITS_PAYLOAD,
         MAX_ACTUATOR_PAYLOAD,
         MAX_TELEMETRY_PAYLOAD,
         MAX_ACK_PAYLOAD,
@@ -86,20 +87,21 @@ fn direction_maxima_are_the_largest_kind() {
 #[test]
 fn maxima_quoted_in_spec() {
     let table = [
-        (MAX_SENSOR_FRAME, 79),
-        (MAX_MISSION_FRAME, 287),
-        (MAX_MISSION_PAGE_FRAME, 275),
+        (MAX_SENSOR_FRAME, 84),
+        (MAX_MISSION_FRAME, 367),
+        (MAX_MISSION_PAGE_FRAME, 355),
         (MAX_PARAMS_FRAME, 60),
         (MAX_COMMAND_FRAME, 17),
+        (MAX_LIMITS_FRAME, 55),
         (MAX_HEARTBEAT_FRAME, 15),
         (MAX_ACTUATOR_FRAME, 26),
-        (MAX_TELEMETRY_FRAME, 89),
+        (MAX_TELEMETRY_FRAME, 90),
         (MAX_ACK_FRAME, 12),
         (MAX_NACK_FRAME, 13),
-        (MAX_VEHICLE_BOUND_FRAME, 287),
-        (MAX_HOST_BOUND_FRAME, 89),
-        (VEHICLE_BOUND_DECODE_CAPACITY, 284),
-        (HOST_BOUND_DECODE_CAPACITY, 87),
+        (MAX_VEHICLE_BOUND_FRAME, 367),
+        (MAX_HOST_BOUND_FRAME, 90),
+        (VEHICLE_BOUND_DECODE_CAPACITY, 364),
+        (HOST_BOUND_DECODE_CAPACITY, 88),
     ];
     for (i, (constant, spec)) in table.into_iter().enumerate() {
         assert_eq!(constant, spec, "row {i}");
@@ -115,15 +117,22 @@ fn with_varint_len(len: u32) -> u32 {
     }
 }
 
-/// SPEC.md: sensor frame = 69 + v(seq) + v(time_ms) bytes with the water-track velocity, 57 +
-/// v(seq) + v(time_ms) without it.
+/// SPEC.md: sensor frame = 58 + v(seq) + v(time_ms) bytes, plus 12 with the water-track
+/// velocity, plus 4 with the altitude.
 #[test]
 fn sensor_frame_size_formula() {
-    for (water, base) in [(Some([1.5, -0.1, 0.02]), 69), (None, 57)] {
+    let cases = [
+        (Some([1.5, -0.1, 0.02]), Some(12.5), 74),
+        (Some([1.5, -0.1, 0.02]), None, 70),
+        (None, Some(12.5), 62),
+        (None, None, 58),
+    ];
+    for (water, altitude, base) in cases {
         for a in 1..=5 {
             for b in 1..=5 {
                 let mut s = sensor_example();
                 s.water_velocity_body_mps = water;
+                s.altitude_m = altitude;
                 s.seq = with_varint_len(a);
                 s.time_ms = with_varint_len(b);
                 assert_eq!(varint_len(s.seq as usize), a as usize);
@@ -132,7 +141,7 @@ fn sensor_frame_size_formula() {
                 assert_eq!(
                     len,
                     base + (a + b) as usize,
-                    "{water:?}, v(seq) = {a}, v(time_ms) = {b}"
+                    "{water:?}, {altitude:?}, v(seq) = {a}, v(time_ms) = {b}"
                 );
             }
         }

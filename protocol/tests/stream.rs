@@ -226,6 +226,7 @@ fn destroyed_delimiter_between_large_frames_still_costs_one_frame() {
     let wp = Waypoint {
         position_ned_m: [1.0, 2.0, 3.0],
         speed_mps: 1.5,
+        vertical: VerticalReference::Depth,
     };
     let mission = |seq| {
         VehicleBound::Mission(MissionUpload {

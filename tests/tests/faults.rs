@@ -463,6 +463,7 @@ fn lost_telemetry_keeps_the_truth_errors_on_the_active_leg() {
     .map(|p| WaypointConfig {
         position_ned_m: p,
         speed_mps: 1.5,
+        altitude_m: None,
     })
     .collect();
     let clean = run_captured(&s).expect("runs");

@@ -234,6 +234,7 @@ fn lawnmower_lines_50_m_apart_start_on_the_line() {
             .map(|p| WaypointConfig {
                 position_ned_m: [p[0], p[1], 100.0],
                 speed_mps: speed,
+                altitude_m: None,
             })
             .collect();
         let out = run_captured(&s).expect("runs");

@@ -23,6 +23,7 @@ fn long_mission(n: usize) -> Scenario {
         .map(|k| WaypointConfig {
             position_ned_m: zigzag(k),
             speed_mps: 2.0,
+            altitude_m: None,
         })
         .collect();
     // 60 km at 2 m/s, with margin.

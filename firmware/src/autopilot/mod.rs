@@ -22,7 +22,7 @@ use crate::config::AutopilotConfig;
 use crate::control::controller::{self, ReferenceLimits};
 use crate::control::ActuatorLimits;
 use crate::gains::{GainSchedule, SynthesisError, TuningError};
-use crate::guidance::{IntegralLos3d, Mission, Route, TurnLimits};
+use crate::guidance::{AltitudeGuidance, IntegralLos3d, Mission, Route, TurnLimits};
 use crate::model::{ControlModel, ParamError, VehicleParams};
 pub use crate::navigation::body_to_ned;
 use crate::navigation::CurrentEstimate;
@@ -66,6 +66,7 @@ fn synthesize_schedule(
 struct GuidanceState {
     ilos: IntegralLos3d,
     current: CurrentEstimate,
+    altitude: AltitudeGuidance,
 }
 
 /// The autopilot.
@@ -159,6 +160,7 @@ impl Autopilot {
                 sliding: [0.0; 2],
                 rejected_frames: 0,
                 link: LinkCounters::default(),
+                vertical_mode: protocol::VerticalMode::Depth,
             },
             link: LinkCounters::default(),
             last_cmd: neutral(0, Mode::Idle, 0),
@@ -221,7 +223,11 @@ impl Autopilot {
         if !self.supervisor.board_tick(now_ms) {
             return None;
         }
-        let cmd = neutral(self.last_cmd.seq, Mode::Failsafe, 0);
+        let cmd = neutral(
+            self.last_cmd.seq,
+            Mode::Failsafe,
+            self.supervisor.failsafe_status(),
+        );
         self.last_cmd = cmd;
         self.telemetry.mode = Mode::Failsafe;
         self.telemetry.failsafe_reason = self.supervisor.reason();
@@ -241,12 +247,20 @@ impl Autopilot {
             VehicleBound::Mission(m) => ack_or_nack(m.seq, self.load_mission(m)),
             VehicleBound::MissionPage(p) => ack_or_nack(p.seq, self.load_page(p)),
             VehicleBound::Params(p) => ack_or_nack(p.seq, self.load_tuning(&p.tuning)),
+            VehicleBound::Limits(l) => {
+                let rpm_max = self.control.limits.rpm_max;
+                ack_or_nack(l.seq, self.supervisor.set_limits(&l.limits, rpm_max))
+            }
             VehicleBound::Command(c) => {
                 let r = self.command(c.command);
                 if r == Ok(Transition::Aborted) {
                     // Drive the actuators safe now, not at the next sensor frame (which may
                     // never come: an abort is often sent because frames stopped).
-                    let cmd = neutral(self.last_cmd.seq, Mode::Failsafe, 0);
+                    let cmd = neutral(
+                        self.last_cmd.seq,
+                        Mode::Failsafe,
+                        self.supervisor.failsafe_status(),
+                    );
                     self.last_cmd = cmd;
                     let _ = out.push(HostBound::Actuator(cmd));
                 }

@@ -8,7 +8,10 @@
 
 use crate::config::AutopilotConfig;
 use crate::math::clamp;
-use protocol::{valid, Command, FailsafeReason, Mode, NackReason, SensorFrame};
+use protocol::{
+    valid, Command, FailsafeAction, FailsafeReason, Mode, NackReason, OperationalLimits,
+    SensorFrame,
+};
 
 /// Why a frame was rejected (telemetry carries one counter of rejected frames).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,6 +43,18 @@ pub enum Verdict {
         dt_s: f32,
         /// Real time the rudders may move in, s.
         slew_dt_s: f32,
+    },
+    /// In failsafe on an operational limit with the `Surface` action: run the controlled
+    /// ascent (pitch reference `pitch_rad`, propeller at `rpm`, the heading held).
+    Surface {
+        /// Controller step length, s.
+        dt_s: f32,
+        /// Real time the rudders may move in, s.
+        slew_dt_s: f32,
+        /// Propeller speed, rev/min.
+        rpm: f32,
+        /// Pitch reference, rad (nose up).
+        pitch_rad: f32,
     },
 }
 
@@ -73,6 +88,8 @@ pub struct Supervisor {
     schema_ok: bool,
     shutdown: bool,
     reset_loop: bool,
+    envelope: OperationalLimits,
+    surface_heading_rad: f32,
 }
 
 impl Supervisor {
@@ -93,6 +110,61 @@ impl Supervisor {
             schema_ok: false,
             shutdown: false,
             reset_loop: false,
+            envelope: crate::limits::default_limits(&cfg),
+            surface_heading_rad: 0.0,
+        }
+    }
+
+    /// The operational limits in force.
+    pub fn limits(&self) -> &OperationalLimits {
+        &self.envelope
+    }
+
+    /// New operational limits (SPEC.md section 5.4), in any mode but tracking; checked first.
+    pub fn set_limits(&mut self, l: &OperationalLimits, rpm_max: f32) -> Result<(), NackReason> {
+        if self.mode == Mode::Tracking {
+            return Err(NackReason::WrongMode);
+        }
+        crate::limits::validate_limits(l, rpm_max)?;
+        self.envelope = *l;
+        Ok(())
+    }
+
+    /// Heading the `Surface` action holds: the vehicle's at the violation, rad.
+    pub fn surface_heading_rad(&self) -> f32 {
+        self.surface_heading_rad
+    }
+
+    /// Status bits of every failsafe command: the drop weight when the limits ask for it.
+    pub fn failsafe_status(&self) -> u8 {
+        if self.mode == Mode::Failsafe && self.envelope.drop_weight {
+            protocol::status::DROP_WEIGHT
+        } else {
+            0
+        }
+    }
+
+    /// The `Surface` action's (rpm, pitch) while it applies: failsafe on an operational
+    /// limit, the action configured, the vehicle deeper than
+    /// [`crate::limits::SURFACED_DEPTH_M`].
+    fn surfacing(&self, f: &SensorFrame) -> Option<(f32, f32)> {
+        let on_limit = matches!(
+            self.reason,
+            FailsafeReason::DepthLimit
+                | FailsafeReason::PitchLimit
+                | FailsafeReason::AltitudeLimit
+                | FailsafeReason::VerticalSpeedLimit
+                | FailsafeReason::AreaLimit
+        );
+        match self.envelope.action {
+            FailsafeAction::Surface { rpm, pitch_rad }
+                if self.mode == Mode::Failsafe
+                    && on_limit
+                    && f.position_ned_m[2] > crate::limits::SURFACED_DEPTH_M =>
+            {
+                Some((rpm, pitch_rad))
+            }
+            _ => None,
         }
     }
 
@@ -309,24 +381,37 @@ impl Supervisor {
             self.reason = FailsafeReason::None;
             self.reset_loop = true;
         }
-        if self.mode != Mode::Tracking {
-            return Verdict::Idle;
-        }
-        if f.position_ned_m[2] > self.cfg.max_depth_m {
-            self.enter_failsafe(FailsafeReason::DepthLimit);
-            return Verdict::Envelope;
-        }
-        if f.attitude_rad[1].abs() > self.cfg.max_pitch_rad {
-            self.enter_failsafe(FailsafeReason::PitchLimit);
-            return Verdict::Envelope;
-        }
         let period = self.cfg.loop_period_s;
         // The rudders may move at most what the actuator can in the real time since the last
         // command, and never more than one loop period's worth: after a held (rejected) frame
         // the gap is two periods, but the actuator was told to hold during the first one.
-        Verdict::Track {
-            dt_s: clamp(gap_ms / 1000.0, 0.2 * period, 2.0 * period),
-            slew_dt_s: (gap_ms / 1000.0).min(period),
+        let dt_s = clamp(gap_ms / 1000.0, 0.2 * period, 2.0 * period);
+        let slew_dt_s = (gap_ms / 1000.0).min(period);
+        if let Some((rpm, pitch_rad)) = self.surfacing(f) {
+            return Verdict::Surface {
+                dt_s,
+                slew_dt_s,
+                rpm,
+                pitch_rad,
+            };
         }
+        if self.mode != Mode::Tracking {
+            return Verdict::Idle;
+        }
+        if let Some(reason) = crate::limits::violation(&self.envelope, f) {
+            self.enter_failsafe(reason);
+            // The ascent holds the heading of the moment of the violation.
+            self.surface_heading_rad = f.attitude_rad[2];
+            return match self.surfacing(f) {
+                Some((rpm, pitch_rad)) => Verdict::Surface {
+                    dt_s,
+                    slew_dt_s,
+                    rpm,
+                    pitch_rad,
+                },
+                None => Verdict::Envelope,
+            };
+        }
+        Verdict::Track { dt_s, slew_dt_s }
     }
 }

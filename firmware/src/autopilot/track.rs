@@ -5,8 +5,9 @@ use super::supervisor::Verdict;
 use super::{neutral, Autopilot};
 use crate::control::controller::{self, NavState, References};
 use crate::control::ActuatorLimits;
-use crate::guidance::{steer, RouteEvent, SteeringInput};
-use crate::math::clamp;
+use crate::guidance::altitude::VerticalMode;
+use crate::guidance::{steer, RouteEvent, SteeringInput, Vertical};
+use crate::math::{clamp, sqrt, wrap_pi};
 use crate::navigation::{usable_water_velocity, Rotation};
 use crate::wire;
 use protocol::{status, ActuatorCommand, FailsafeReason, SensorFrame};
@@ -18,6 +19,7 @@ impl Autopilot {
     #[inline(never)]
     pub fn step(&mut self, f: &SensorFrame) -> ActuatorCommand {
         self.telemetry.seq = f.seq;
+        self.telemetry.vertical_mode = protocol::VerticalMode::Depth;
         let verdict = self.supervisor.admit(f);
         if self.supervisor.take_reset() {
             self.clear_loop_state();
@@ -36,7 +38,17 @@ impl Autopilot {
                 neutral(f.seq, mode, 0)
             }
             Verdict::Envelope => neutral(f.seq, mode, 0),
-            Verdict::Track { dt_s, slew_dt_s } => self.track(f, dt_s, slew_dt_s),
+            Verdict::Track { dt_s, slew_dt_s } => self.track(f, dt_s, slew_dt_s, None),
+            Verdict::Surface {
+                dt_s,
+                slew_dt_s,
+                rpm,
+                pitch_rad,
+            } => self.track(f, dt_s, slew_dt_s, Some((rpm, pitch_rad))),
+        };
+        let cmd = ActuatorCommand {
+            status: cmd.status | self.supervisor.failsafe_status(),
+            ..cmd
         };
         self.last_cmd = cmd;
         self.telemetry.mode = self.supervisor.mode();
@@ -55,7 +67,15 @@ impl Autopilot {
         }
     }
 
-    fn track(&mut self, f: &SensorFrame, dt: f32, slew_dt: f32) -> ActuatorCommand {
+    /// One controlled step: the mission's path, or with `ascent = Some((rpm, pitch))` the
+    /// `Surface` action (pitch reference `pitch`, the violation's heading, propeller at `rpm`).
+    fn track(
+        &mut self,
+        f: &SensorFrame,
+        dt: f32,
+        slew_dt: f32,
+        ascent: Option<(f32, f32)>,
+    ) -> ActuatorCommand {
         let Some(route) = self.route.as_mut() else {
             self.supervisor
                 .enter_failsafe(FailsafeReason::InvalidSensor);
@@ -64,7 +84,11 @@ impl Autopilot {
         // Ramp lag of the yaw loop (two real poles), scaled: the fillets' course lead.
         let [p1, p2] = self.tuning.yaw_poles;
         let yaw_lag_s = self.cfg.turn_lead_factor * (-1.0 / p1 - 1.0 / p2);
-        let event = route.update(&f.position_ned_m, yaw_lag_s);
+        let event = if ascent.is_some() {
+            RouteEvent::Stay
+        } else {
+            route.update(&f.position_ned_m, yaw_lag_s)
+        };
         if event == RouteEvent::Complete {
             self.supervisor.complete();
             return neutral(f.seq, self.supervisor.mode(), 0);
@@ -78,25 +102,52 @@ impl Autopilot {
         let water = usable_water_velocity(f.water_velocity_body_mps);
         let g = &mut self.guidance;
         let velocity_water_mps = g.current.update(&rotation, &f.velocity_body_mps, water, dt);
+        // The leg's vertical reference: its depth path, or the DVL altitude.
+        let vertical = match route.mission().leg_vertical() {
+            Vertical::Altitude(a) if ascent.is_none() => {
+                let ground = sqrt(vel_ned[0] * vel_ned[0] + vel_ned[1] * vel_ned[1]);
+                let depth = f.position_ned_m[2];
+                Some(
+                    g.altitude
+                        .update(a, depth, vel_ned[2], ground, f.altitude_m, dt),
+                )
+            }
+            _ => {
+                g.altitude.reset();
+                None
+            }
+        };
         let steering_in = SteeringInput {
             position_ned_m: f.position_ned_m,
             velocity_ned_mps: vel_ned,
             yaw_lag_s,
             integral_los_gain: self.tuning.integral_los_gain,
             dt_s: dt,
+            vertical,
         };
         let s = steer(route, &mut g.ilos, event, &steering_in);
         let mission = route.mission();
         let speed_override = self.supervisor.speed_override_mps();
-        let refs = References {
-            pitch_rad: s.pitch_rad,
-            pitch_rate_radps: s.pitch_rate_radps,
-            yaw_rad: s.yaw_rad,
-            yaw_rate_radps: s.yaw_rate_radps,
-            speed_mps: if speed_override > 0.0 {
-                speed_override
-            } else {
-                mission.leg_speed_mps()
+        let refs = match ascent {
+            // The ascent: its pitch, the held heading, and a speed reference at the measured
+            // speed (the propeller runs at the action's rpm, below).
+            Some((_, pitch)) => References {
+                pitch_rad: pitch,
+                pitch_rate_radps: 0.0,
+                yaw_rad: wrap_pi(self.supervisor.surface_heading_rad()),
+                yaw_rate_radps: 0.0,
+                speed_mps: velocity_water_mps[0].max(0.0),
+            },
+            None => References {
+                pitch_rad: s.pitch_rad,
+                pitch_rate_radps: s.pitch_rate_radps,
+                yaw_rad: s.yaw_rad,
+                yaw_rate_radps: s.yaw_rate_radps,
+                speed_mps: if speed_override > 0.0 {
+                    speed_override
+                } else {
+                    mission.leg_speed_mps()
+                },
             },
         };
         let nav = NavState {
@@ -105,7 +156,7 @@ impl Autopilot {
             pitch_rad: theta,
             yaw_rad: psi,
         };
-        let d = controller::step(
+        let mut d = controller::step(
             &self.control,
             &mut self.control_state,
             &nav,
@@ -114,6 +165,11 @@ impl Autopilot {
             slew_dt,
         );
         g.ilos.record_pitch_limit(s.pitch_rad, d.pitch_limit_rad);
+        if let Some((rpm, _)) = ascent {
+            d.rpm = rpm;
+        }
+        let mode = vertical.map_or(VerticalMode::Depth, |v| v.mode);
+        self.telemetry.vertical_mode = wire::vertical_mode(mode, ascent.is_some());
 
         let e = s.errors;
         let leg = mission.active_leg();
@@ -122,7 +178,10 @@ impl Autopilot {
         self.telemetry.los_rad = [s.los.pitch_rad, s.los.yaw_rad];
         self.telemetry.reference = d.reference;
         self.telemetry.sliding = d.sliding;
-        let cmd = wire::actuator_command(f.seq, &d, self.supervisor.mode(), mission.starved());
+        let mut cmd = wire::actuator_command(f.seq, &d, self.supervisor.mode(), mission.starved());
+        if ascent.is_some() {
+            cmd.status |= status::SURFACING;
+        }
         sanitize(cmd, &self.control.limits)
     }
 }

@@ -193,6 +193,13 @@ impl Mission {
             .map_or(0.0, |w| w.speed_mps)
     }
 
+    /// Vertical reference of the active leg (that of its end way-point).
+    pub fn leg_vertical(&self) -> super::waypoint::Vertical {
+        self.waypoints
+            .get(self.leg + 1)
+            .map_or(super::waypoint::Vertical::Depth, |w| w.vertical)
+    }
+
     /// Moves on to the next leg now (a turn started): `Complete` on the last leg, `Stay` (and
     /// starved) when the next leg's end way-point has not arrived yet.
     pub fn advance(&mut self) -> LegSwitch {

@@ -42,6 +42,11 @@ pub enum MissionField {
         /// Way-point index.
         index: usize,
     },
+    /// `waypoints[index].vertical` (its altitude).
+    Altitude {
+        /// Way-point index.
+        index: usize,
+    },
 }
 
 impl fmt::Display for MissionField {
@@ -54,6 +59,7 @@ impl fmt::Display for MissionField {
                 write!(f, "waypoints[{index}].position_ned_m[{axis}]")
             }
             Self::Speed { index } => write!(f, "waypoints[{index}].speed_mps"),
+            Self::Altitude { index } => write!(f, "waypoints[{index}].vertical.altitude_m"),
         }
     }
 }
@@ -119,6 +125,24 @@ pub enum MissionError {
         /// The vehicle's top speed, m/s.
         max_mps: f32,
     },
+    /// The altitude of the leg ending at way-point `index` is outside (0, max].
+    BadAltitude {
+        /// Way-point index.
+        index: usize,
+        /// The altitude, m.
+        value_m: f32,
+        /// Largest altitude, m.
+        max_m: f32,
+    },
+    /// The altitude leg ending at way-point `index` is not level.
+    SlopedAltitudeLeg {
+        /// Way-point index.
+        index: usize,
+        /// Down coordinate of the leg's start, m.
+        from_down_m: f32,
+        /// Down coordinate of way-point `index`, m.
+        to_down_m: f32,
+    },
 }
 
 impl fmt::Display for MissionError {
@@ -168,6 +192,23 @@ impl fmt::Display for MissionError {
             } => write!(
                 f,
                 "waypoints[{index}].speed_mps = {value_mps} is out of range (0, {max_mps}]"
+            ),
+            Self::BadAltitude {
+                index,
+                value_m,
+                max_m,
+            } => write!(
+                f,
+                "waypoints[{index}].vertical.altitude_m = {value_m} is out of range (0, {max_m}]"
+            ),
+            Self::SlopedAltitudeLeg {
+                index,
+                from_down_m,
+                to_down_m,
+            } => write!(
+                f,
+                "waypoints[{index}].position_ned_m[2] = {to_down_m} differs from the leg start's \
+                 {from_down_m}: an altitude leg must be level (its depth follows the seabed)"
             ),
         }
     }
@@ -255,7 +296,7 @@ pub fn check_waypoints(
         }
         prev = Some(w);
     }
-    Ok(())
+    super::altitude::check_vertical(previous, first_index, ws)
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ fn upload(points: &[[f32; 3]]) -> MissionStart {
     for p in points {
         waypoints
             .push(Waypoint {
+                vertical: crate::guidance::Vertical::Depth,
                 position_ned_m: *p,
                 speed_mps: 1.5,
             })
@@ -105,10 +106,12 @@ fn more_than_announced_and_page_refusals_are_worded() {
 #[test]
 fn page_way_points_are_named_by_their_index_in_the_mission() {
     let prev = Waypoint {
+        vertical: crate::guidance::Vertical::Depth,
         position_ned_m: [100.0, 0.0, 0.0],
         speed_mps: 1.5,
     };
     let w = |p: [f32; 3], v: f32| Waypoint {
+        vertical: crate::guidance::Vertical::Depth,
         position_ned_m: p,
         speed_mps: v,
     };

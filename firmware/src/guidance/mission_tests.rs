@@ -5,6 +5,7 @@ fn upload(points: &[[f32; 3]]) -> MissionStart {
     let mut w = heapless::Vec::new();
     for p in points {
         w.push(Waypoint {
+            vertical: crate::guidance::Vertical::Depth,
             position_ned_m: *p,
             speed_mps: 1.5,
         })
@@ -23,6 +24,7 @@ fn page(first_index: u32, points: &[[f32; 3]]) -> WaypointPage {
     let mut w = heapless::Vec::new();
     for p in points {
         w.push(Waypoint {
+            vertical: crate::guidance::Vertical::Depth,
             position_ned_m: *p,
             speed_mps: 1.5,
         })

@@ -6,6 +6,7 @@ fn route(points: &[[f32; 3]], accept_m: f32) -> Route {
     let mut w = heapless::Vec::new();
     for p in points {
         w.push(Waypoint {
+            vertical: crate::guidance::Vertical::Depth,
             position_ned_m: *p,
             speed_mps: 1.5,
         })
@@ -119,6 +120,7 @@ fn back_to_back_fillets_keep_the_lead_course_continuous() {
     let mut w = heapless::Vec::new();
     for p in &pts {
         w.push(Waypoint {
+            vertical: crate::guidance::Vertical::Depth,
             position_ned_m: *p,
             speed_mps: 2.058,
         })

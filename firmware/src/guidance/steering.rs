@@ -5,6 +5,7 @@
 //! The pitch command is returned before any limit: the controller limits it (fin authority)
 //! and reports the limit back through [`IntegralLos3d::record_pitch_limit`].
 
+use super::altitude::VerticalTarget;
 use super::integral::IntegralLos3d;
 use super::leg::PathErrors;
 use super::los::{los_angles, los_rates, LosAngles};
@@ -24,6 +25,9 @@ pub struct SteeringInput {
     pub integral_los_gain: f32,
     /// Step length, s.
     pub dt_s: f32,
+    /// The vertical reference instead of the path's (an altitude leg,
+    /// [`super::altitude::AltitudeGuidance`]); `None`: the path's vertical-track error.
+    pub vertical: Option<VerticalTarget>,
 }
 
 /// The commands and what they were computed from.
@@ -52,7 +56,13 @@ pub fn steer(
 ) -> Steering {
     let path = route.reference(&i.position_ned_m, &i.velocity_ned_mps, i.yaw_lag_s);
     let geo = route.mission().geometry;
-    let e = path.errors;
+    let mut e = path.errors;
+    let mut elevation_rad = path.elevation_rad;
+    if let Some(v) = i.vertical {
+        e.vertical_m = v.error_m;
+        e.vertical_rate_mps = v.error_rate_mps;
+        elevation_rad = v.elevation_rad;
+    }
     ilos.on_route_event(event);
     let lookahead = [geo.lookahead_horizontal_m, geo.lookahead_vertical_m];
     let (y_eff, z_eff) = ilos.update(
@@ -72,7 +82,7 @@ pub fn steer(
         lookahead[1],
     );
     Steering {
-        pitch_rad: path.elevation_rad + los.pitch_rad,
+        pitch_rad: elevation_rad + los.pitch_rad,
         pitch_rate_radps: theta_los_dot,
         yaw_rad: wrap_pi(path.course_rad + los.yaw_rad),
         yaw_rate_radps: psi_los_dot + path.course_rate_radps,

@@ -13,6 +13,17 @@ pub struct Waypoint {
     pub position_ned_m: [f32; 3],
     /// Speed of the leg ending here, m/s (the first way-point's is unused).
     pub speed_mps: f32,
+    /// Vertical reference of the leg ending here.
+    pub vertical: Vertical,
+}
+
+/// Vertical reference of a leg.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Vertical {
+    /// Follow the way-points' down coordinates.
+    Depth,
+    /// Hold this altitude above the seabed, m (> 0), from the DVL (`guidance::altitude`).
+    Altitude(f32),
 }
 
 /// The start of a mission: its guidance geometry, its length and its first way-points.

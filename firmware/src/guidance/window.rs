@@ -24,6 +24,7 @@ pub struct WaypointWindow {
 }
 
 const EMPTY: Waypoint = Waypoint {
+    vertical: super::waypoint::Vertical::Depth,
     position_ned_m: [0.0; 3],
     speed_mps: 0.0,
 };
@@ -123,6 +124,7 @@ mod tests {
 
     fn wp(i: usize) -> Waypoint {
         Waypoint {
+            vertical: crate::guidance::Vertical::Depth,
             position_ned_m: [i as f32, 0.0, 0.0],
             speed_mps: 1.0,
         }

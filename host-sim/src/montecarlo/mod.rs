@@ -83,10 +83,12 @@ impl Start {
         s.speed_profile.clear();
         s.mission.waypoints = vec![
             WaypointConfig {
+                altitude_m: None,
                 position_ned_m: [-1000.0, 0.0, LEG_DEPTH_M],
                 speed_mps: leg_speed_mps,
             },
             WaypointConfig {
+                altitude_m: None,
                 position_ned_m: [20_000.0, 0.0, LEG_DEPTH_M],
                 speed_mps: leg_speed_mps,
             },

@@ -49,6 +49,10 @@ pub const COLUMNS: &[(&str, Column)] = &[
     ("sigma2", |s| s.sigma2),
     ("status_flags", |s| f64::from(s.status)),
     ("active_leg", |s| f64::from(s.active_leg)),
+    ("altitude_m", |s| s.altitude_m),
+    ("altitude_measured_m", |s| s.altitude_measured_m),
+    ("seabed_down_m", |s| s.seabed_down_m),
+    ("vertical_mode", |s| f64::from(s.vertical_mode)),
 ];
 
 /// Header name of the last column: the mode's name (see [`super::sample::mode_name`]).
@@ -113,6 +117,10 @@ mod tests {
             mode: i % 5,
             status: 0b10101,
             active_leg: u32::from(i),
+            altitude_m: 10.0 + k,
+            altitude_measured_m: 10.5 - k,
+            seabed_down_m: 40.0 + 2.0 * k,
+            vertical_mode: i % 4,
             // Not a CSV column.
             ..Sample::default()
         }
@@ -179,6 +187,10 @@ mod tests {
                 ("mode", f64::from(s.mode)),
                 ("status_flags", f64::from(s.status)),
                 ("active_leg", f64::from(s.active_leg)),
+                ("altitude_m", s.altitude_m),
+                ("altitude_measured_m", s.altitude_measured_m),
+                ("seabed_down_m", s.seabed_down_m),
+                ("vertical_mode", f64::from(s.vertical_mode)),
             ];
             for (name, value) in expected {
                 // Exact: the shortest round-trip formatting loses nothing.
@@ -195,6 +207,6 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), header.len());
-        assert_eq!(header.len(), 31);
+        assert_eq!(header.len(), 35);
     }
 }

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 pub use context::{ActuatorLimits, PlannedPath, RunContext};
-pub use sample::{mode_code, mode_name, LinkStep, Sample};
+pub use sample::{mode_code, mode_name, vertical_mode_code, LinkStep, Sample};
 pub use summary::{print_table, summarize, Summary};
 
 /// File name of the per-step record.

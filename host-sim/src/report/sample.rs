@@ -75,6 +75,14 @@ pub struct Sample {
     pub status: u8,
     /// Index of the active leg (way-point k to k + 1).
     pub active_leg: u32,
+    /// True altitude above the seabed along the vertical, m (NaN without a seabed).
+    pub altitude_m: f64,
+    /// The DVL altitude sent in this step's sensor frame, m (NaN without bottom lock).
+    pub altitude_measured_m: f64,
+    /// Depth of the seabed under the vehicle, m, positive down (NaN without a seabed).
+    pub seabed_down_m: f64,
+    /// The vertical reference the autopilot tracked, as [`vertical_mode_code`].
+    pub vertical_mode: u8,
     /// The link's counters after this step (`/link` in `run.mcap`; not in the CSV).
     pub link: LinkStep,
 }
@@ -154,6 +162,22 @@ pub fn mode_code(mode: Mode) -> u8 {
         Mode::Failsafe => 4,
     }
 }
+
+/// The code stored in [`Sample::vertical_mode`] (declaration order of
+/// [`protocol::VerticalMode`]; [`VERTICAL_MODE_UNKNOWN`] when the step's telemetry was lost).
+pub fn vertical_mode_code(mode: Option<protocol::VerticalMode>) -> u8 {
+    use protocol::VerticalMode as V;
+    match mode {
+        Some(V::Depth) => 0,
+        Some(V::Altitude) => 1,
+        Some(V::BottomLockLost) => 2,
+        Some(V::Surfacing) => 3,
+        None => VERTICAL_MODE_UNKNOWN,
+    }
+}
+
+/// [`Sample::vertical_mode`] of a step without telemetry.
+pub const VERTICAL_MODE_UNKNOWN: u8 = 255;
 
 /// Lower-case name of a [`Sample::mode`] code; `"unknown"` for a code no mode has.
 pub fn mode_name(code: u8) -> &'static str {

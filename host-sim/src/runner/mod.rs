@@ -3,6 +3,7 @@
 //! period (docs/design.md, Lock-step, as PX4's lock-step does).
 
 mod observer;
+mod seabed;
 mod uploads;
 
 pub use observer::StepObserver;
@@ -11,7 +12,9 @@ use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::session::{Capture, Session, SessionError};
 use crate::link::{InProcessLink, Link};
 use crate::plant::{kinematics::wrap_angle, Plant, State};
-use crate::report::{mode_code, summarize, ActuatorLimits, LinkStep, RunContext, Sample, Summary};
+use crate::report::{
+    mode_code, summarize, vertical_mode_code, ActuatorLimits, LinkStep, RunContext, Sample, Summary,
+};
 use crate::scenario::Scenario;
 use crate::scenario_check::tuning_refusal;
 use crate::sensors::{time_ms, SensorModel};
@@ -159,6 +162,8 @@ pub fn run_observed<L: Link>(
     );
     let mut plant = Plant::new(&truth, s.plant_form, &s.integrator, &s.current, initial)?;
     let mut sensors = SensorModel::new(&s.sensors)?;
+    let mut dvl = crate::dvl::Dvl::new(&s.dvl);
+    let seabed = s.seabed_grid.as_deref();
     let link = FaultLink::new(link, &s.faults).context("scenario [faults]")?;
     let mut sensor_faults = SensorFaults::new(&s.faults).context("scenario [faults]")?;
     let tolerate = s.faults.link_faults_enabled();
@@ -238,6 +243,14 @@ pub fn run_observed<L: Link>(
         session.link_mut().board_time(time_ms(t))?;
         let seq = u32::try_from(k + 1).context("sequence number overflow")?;
         let mut frame = sensors.measure(seq, t, plant.state(), &plant.current_ned());
+        let eta: [f64; 6] = plant.state().eta.into();
+        let bottom = match seabed {
+            Some(g) => Some(seabed::under(g, t, &eta)?),
+            None => None,
+        };
+        frame.altitude_m = seabed
+            .and_then(|g| dvl.measure(t, &eta, g))
+            .map(|a| a as f32);
         sensor_faults.apply(&mut frame);
         let (cmd, tel, reply_lost) = match session.exchange(&frame) {
             Ok((cmd, tel)) => (cmd, tel, false),
@@ -264,10 +277,13 @@ pub fn run_observed<L: Link>(
         let leg = last_tel
             .as_ref()
             .map_or(0, |t| usize::try_from(t.active_leg).unwrap_or(usize::MAX));
-        let step = Sample {
+        let mut step = Sample {
             link: link_step(&mut session, &last_tel, tel.is_some(), reply_lost),
             ..sample(t, &state, &plant, &cmd, tel.as_ref(), leg, &legs)
         };
+        step.seabed_down_m = bottom.unwrap_or(f64::NAN);
+        step.altitude_m = step.seabed_down_m - step.down_m;
+        step.altitude_measured_m = frame.altitude_m.map_or(f64::NAN, f64::from);
         observer.step(&step)?;
         samples.push(step);
         plant.step(&(&cmd).into(), dt)?;
@@ -381,5 +397,9 @@ fn sample(
         status: cmd.status,
         active_leg: u32::try_from(leg_index).unwrap_or(u32::MAX),
         link: LinkStep::default(),
+        altitude_m: f64::NAN,
+        altitude_measured_m: f64::NAN,
+        seabed_down_m: f64::NAN,
+        vertical_mode: vertical_mode_code(tel.map(|t| t.vertical_mode)),
     }
 }

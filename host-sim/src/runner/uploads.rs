@@ -1,4 +1,4 @@
-//! The run's start: handshake, tuning and mission uploads, Arm and Start, and the mission
+//! The run's start: handshake, tuning, limits and mission uploads, Arm and Start, and the mission
 //! pages sent while the run goes (protocol SPEC.md section 5.3). A refusal is explained by
 //! running the firmware's own validator on the refused request.
 
@@ -11,7 +11,9 @@ use anyhow::{anyhow, bail, Result};
 use firmware::guidance::Mission;
 use firmware::model::VehicleParams;
 use firmware::Autopilot;
-use protocol::{Command, MissionPage, MissionUpload, NackReason, ParamUpload, VehicleBound};
+use protocol::{
+    Command, LimitsUpload, MissionPage, MissionUpload, NackReason, ParamUpload, VehicleBound,
+};
 
 /// Heartbeat, tuning, the mission's upload and as many pages as the window takes at leg 0,
 /// Arm and Start; each must be acked. Returns the mission stream for the pages still due.
@@ -37,6 +39,18 @@ pub(super) fn start<L: Link>(
                 Some(tuning_refusal(&why, s, &s.vehicle_path()))
             })
         })?;
+    if let Some(l) = &s.limits {
+        let limits = l.to_wire();
+        session
+            .require(|seq| VehicleBound::Limits(LimitsUpload { seq, limits }))
+            .map_err(|e| {
+                refused(e, "limits upload", || {
+                    let rpm_max = nominal.actuation.rpm_max;
+                    let why = firmware::limits::validate_limits(&limits, rpm_max).err()?;
+                    Some(format!("limits.{why}"))
+                })
+            })?;
+    }
     let mut mission = s.mission_stream();
     let Some(upload) = mission.upload(0) else {
         bail!(

@@ -12,10 +12,11 @@
 //!   spanned by the outer cell centres.
 //!
 //! [`SeabedConfig`] is the serde form for a scenario's `[seabed]` table (`grid = "x.asc"`
-//! or `synthetic = { ... }`); nothing loads it yet.
+//! or `synthetic = { ... }`); [`check::prepare`] loads and checks it with the scenario.
 #![warn(missing_docs)]
 
 pub mod ascii;
+pub mod check;
 pub mod config;
 pub mod synthetic;
 
@@ -149,6 +150,12 @@ pub enum SeabedError {
         east_min_m: f64,
         /// Easternmost cell centre, m.
         east_max_m: f64,
+    },
+    /// A scenario's `[seabed]` table names neither or both of `grid` and `synthetic`.
+    #[error("[seabed] needs exactly one of `grid` and `synthetic`, {found}")]
+    Source {
+        /// What the table holds ("neither is given", "both are given").
+        found: String,
     },
     /// A synthetic seabed parameter is out of range.
     #[error("synthetic: `{field}` = {value}, expected {expected}")]

@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 
 /// A straight ridge with a raised-cosine cross-section: `height_m` on the crest line,
 /// falling smoothly to zero at `half_width_m` either side (zero beyond).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Ridge {
     /// North of a point on the crest line, m.
@@ -30,7 +30,7 @@ pub struct Ridge {
 
 /// A step in the seabed along a straight line: `height_m` higher on the starboard side of
 /// the line (looking along `orientation_deg`), unchanged on the port side.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Wall {
     /// North of a point on the line, m.
@@ -45,7 +45,7 @@ pub struct Wall {
 
 /// Seeded roughness: `count` plane sinusoids with directions, wavelengths and phases drawn
 /// from ChaCha8 (`seed`), each of amplitude `amplitude_m / count`, so |roughness| ≤ `amplitude_m`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Roughness {
     /// ChaCha8 seed.
@@ -61,7 +61,7 @@ pub struct Roughness {
 }
 
 /// A synthetic seabed description (serde: a `synthetic = { ... }` table).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SyntheticSeabed {
     /// Depth at the NED origin before ridges, wall and roughness, m, positive down.

@@ -39,6 +39,7 @@ impl Msg {
             Msg::V(VehicleBound::MissionPage(_)) => MAX_MISSION_PAGE_FRAME,
             Msg::V(VehicleBound::Params(_)) => MAX_PARAMS_FRAME,
             Msg::V(VehicleBound::Command(_)) => MAX_COMMAND_FRAME,
+            Msg::V(VehicleBound::Limits(_)) => MAX_LIMITS_FRAME,
             Msg::V(VehicleBound::Heartbeat(_)) | Msg::H(HostBound::Heartbeat(_)) => {
                 MAX_HEARTBEAT_FRAME
             }
@@ -78,6 +79,7 @@ pub fn sensor_example() -> SensorFrame {
         water_velocity_body_mps: Some([1.75, -0.15, -0.02]),
         rates_body_radps: [0.001, -0.002, 0.01],
         valid: valid::ALL,
+        altitude_m: Some(25.5),
     }
 }
 
@@ -97,6 +99,7 @@ pub fn examples() -> Vec<(&'static str, Msg)> {
     let wp = |n: f32, e: f32, d: f32, speed_mps: f32| Waypoint {
         position_ned_m: [n, e, d],
         speed_mps,
+        vertical: VerticalReference::Depth,
     };
     let mission = MissionUpload {
         seq: 7,
@@ -114,7 +117,29 @@ pub fn examples() -> Vec<(&'static str, Msg)> {
     let page = MissionPage {
         seq: 11,
         first_index: 3,
-        waypoints: HVec::from_slice(&[wp(0.0, 200.0, 20.0, 1.5)]).unwrap(),
+        waypoints: HVec::from_slice(&[Waypoint {
+            vertical: VerticalReference::Altitude(10.0),
+            ..wp(0.0, 200.0, 20.0, 1.5)
+        }])
+        .unwrap(),
+    };
+    let limits = LimitsUpload {
+        seq: 12,
+        limits: OperationalLimits {
+            max_depth_m: 500.0,
+            min_altitude_m: 5.0,
+            max_pitch_rad: 0.5,
+            max_vertical_speed_mps: 1.0,
+            area: OperatingArea::Box {
+                north_m: [-100.0, 1000.0],
+                east_m: [-500.0, 500.0],
+            },
+            action: FailsafeAction::Surface {
+                rpm: 600.0,
+                pitch_rad: 0.25,
+            },
+            drop_weight: false,
+        },
     };
     let params = ParamUpload {
         seq: 8,
@@ -143,12 +168,14 @@ pub fn examples() -> Vec<(&'static str, Msg)> {
             frames_ok: 1234,
             ..LinkCounters::default()
         },
+        vertical_mode: VerticalMode::Depth,
     };
     vec![
         ("sensor", Msg::V(VehicleBound::Sensor(sensor_example()))),
         ("mission", Msg::V(VehicleBound::Mission(mission))),
         ("mission-page", Msg::V(VehicleBound::MissionPage(page))),
         ("params", Msg::V(VehicleBound::Params(params))),
+        ("limits", Msg::V(VehicleBound::Limits(limits))),
         (
             "command-arm",
             Msg::V(VehicleBound::Command(CommandRequest {
@@ -201,6 +228,7 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
         .push(Waypoint {
             position_ned_m: [f; 3],
             speed_mps: f,
+            vertical: VerticalReference::Altitude(f),
         })
         .is_ok()
     {}
@@ -218,6 +246,7 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
             water_velocity_body_mps: Some([f; 3]),
             rates_body_radps: [f; 3],
             valid: u8::MAX,
+            altitude_m: Some(f),
         })),
         Msg::V(VehicleBound::Mission(MissionUpload {
             seq: m,
@@ -250,6 +279,24 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
             command: Command::SetSpeed(f),
         })),
         Msg::V(VehicleBound::Heartbeat(heartbeat)),
+        Msg::V(VehicleBound::Limits(LimitsUpload {
+            seq: m,
+            limits: OperationalLimits {
+                max_depth_m: f,
+                min_altitude_m: f,
+                max_pitch_rad: f,
+                max_vertical_speed_mps: f,
+                area: OperatingArea::Box {
+                    north_m: [f; 2],
+                    east_m: [f; 2],
+                },
+                action: FailsafeAction::Surface {
+                    rpm: f,
+                    pitch_rad: f,
+                },
+                drop_weight: true,
+            },
+        })),
         Msg::H(HostBound::Actuator(ActuatorCommand {
             seq: m,
             rpm: f,
@@ -269,6 +316,7 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
             sliding: [f; 2],
             rejected_frames: m,
             link: counters,
+            vertical_mode: VerticalMode::Surfacing,
         })),
         Msg::H(HostBound::Ack(m)),
         Msg::H(HostBound::Nack {
@@ -309,24 +357,34 @@ pub fn any_sensor() -> impl Strategy<Value = SensorFrame> {
         proptest::option::of(f3()),
         f3(),
         any::<u8>(),
+        proptest::option::of(any_f32()),
     )
-        .prop_map(|(seq, time_ms, p, a, v, vw, r, valid)| SensorFrame {
-            seq,
-            time_ms,
-            position_ned_m: p,
-            attitude_rad: a,
-            velocity_body_mps: v,
-            water_velocity_body_mps: vw,
-            rates_body_radps: r,
-            valid,
-        })
+        .prop_map(
+            |(seq, time_ms, p, a, v, vw, r, valid, altitude_m)| SensorFrame {
+                seq,
+                time_ms,
+                position_ned_m: p,
+                attitude_rad: a,
+                velocity_body_mps: v,
+                water_velocity_body_mps: vw,
+                rates_body_radps: r,
+                valid,
+                altitude_m,
+            },
+        )
 }
 
 fn any_waypoints() -> impl Strategy<Value = HVec<Waypoint, MAX_PAGE_WAYPOINTS>> {
-    let wp = (f3(), any_f32()).prop_map(|(position_ned_m, speed_mps)| Waypoint {
-        position_ned_m,
-        speed_mps,
-    });
+    let vertical = prop_oneof![
+        Just(VerticalReference::Depth),
+        any_f32().prop_map(VerticalReference::Altitude),
+    ];
+    let wp =
+        (f3(), any_f32(), vertical).prop_map(|(position_ned_m, speed_mps, vertical)| Waypoint {
+            position_ned_m,
+            speed_mps,
+            vertical,
+        });
     proptest::collection::vec(wp, 0..=MAX_PAGE_WAYPOINTS)
         .prop_map(|wps| HVec::from_slice(&wps).unwrap())
 }
@@ -400,6 +458,44 @@ pub fn any_vehicle_bound() -> impl Strategy<Value = VehicleBound> {
             .prop_map(|(seq, command)| VehicleBound::Command(CommandRequest { seq, command })),
         1 => any_heartbeat().prop_map(VehicleBound::Heartbeat),
         1 => any_mission_page().prop_map(VehicleBound::MissionPage),
+        1 => (any_varint_u32(), any_limits())
+            .prop_map(|(seq, limits)| VehicleBound::Limits(LimitsUpload { seq, limits })),
+    ]
+}
+
+pub fn any_limits() -> impl Strategy<Value = OperationalLimits> {
+    let area = prop_oneof![
+        Just(OperatingArea::Unlimited),
+        (f2(), f2()).prop_map(|(north_m, east_m)| OperatingArea::Box { north_m, east_m }),
+    ];
+    let action = prop_oneof![
+        Just(FailsafeAction::Stop),
+        (any_f32(), any_f32())
+            .prop_map(|(rpm, pitch_rad)| FailsafeAction::Surface { rpm, pitch_rad }),
+    ];
+    (
+        proptest::array::uniform4(any_f32()),
+        area,
+        action,
+        any::<bool>(),
+    )
+        .prop_map(|(x, area, action, drop_weight)| OperationalLimits {
+            max_depth_m: x[0],
+            min_altitude_m: x[1],
+            max_pitch_rad: x[2],
+            max_vertical_speed_mps: x[3],
+            area,
+            action,
+            drop_weight,
+        })
+}
+
+pub fn any_vertical_mode() -> impl Strategy<Value = VerticalMode> {
+    prop_oneof![
+        Just(VerticalMode::Depth),
+        Just(VerticalMode::Altitude),
+        Just(VerticalMode::BottomLockLost),
+        Just(VerticalMode::Surfacing),
     ]
 }
 
@@ -421,6 +517,9 @@ pub fn any_failsafe_reason() -> impl Strategy<Value = FailsafeReason> {
         Just(FailsafeReason::Abort),
         Just(FailsafeReason::DepthLimit),
         Just(FailsafeReason::PitchLimit),
+        Just(FailsafeReason::AltitudeLimit),
+        Just(FailsafeReason::VerticalSpeedLimit),
+        Just(FailsafeReason::AreaLimit),
     ]
 }
 
@@ -440,6 +539,7 @@ pub fn any_nack_reason() -> impl Strategy<Value = NackReason> {
         SchemaMismatch,
         PageOutOfOrder,
         WindowFull,
+        BadLimits,
     ])
 }
 
@@ -472,10 +572,10 @@ pub fn any_telemetry() -> impl Strategy<Value = Telemetry> {
             any_varint_u32(),
         ),
         (f3(), f2(), f3(), f2()),
-        (any_varint_u32(), counters),
+        (any_varint_u32(), counters, any_vertical_mode()),
     )
         .prop_map(
-            |((seq, mode, failsafe_reason, active_leg), (p, l, r, s), (rejected, link))| {
+            |((seq, mode, failsafe_reason, active_leg), (p, l, r, s), (rejected, link, vm))| {
                 Telemetry {
                     seq,
                     mode,
@@ -487,6 +587,7 @@ pub fn any_telemetry() -> impl Strategy<Value = Telemetry> {
                     sliding: s,
                     rejected_frames: rejected,
                     link,
+                    vertical_mode: vm,
                 }
             },
         )

@@ -63,6 +63,7 @@ const C_GREEN: RGBColor = RGBColor(0, 140, 70);
 const C_RED: RGBColor = RGBColor(200, 30, 30);
 const C_BLACK: RGBColor = RGBColor(0, 0, 0);
 const C_GREY: RGBColor = RGBColor(140, 140, 140);
+const C_BROWN: RGBColor = RGBColor(140, 90, 40);
 const C_GRID: RGBColor = RGBColor(232, 232, 232);
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
@@ -256,7 +257,8 @@ pub fn plot_actuators(path: &Path, samples: &[Sample]) -> Result<()> {
 }
 
 /// North-east view (north up, east right, equal scales) and north-down view (depth
-/// increasing downward) of the vehicle's path with the planned path and the way-points.
+/// increasing downward) of the vehicle's path with the planned path and the way-points; with
+/// a seabed, the north-down view draws the seabed's depth under the vehicle.
 pub fn plot_path(path: &Path, samples: &[Sample], plan: &PlannedPath) -> Result<()> {
     const NE_WIDTH_PX: u32 = 500;
     let start = |x: fn(&Sample) -> f64, y: fn(&Sample) -> f64| {
@@ -309,7 +311,16 @@ pub fn plot_path(path: &Path, samples: &[Sample], plan: &PlannedPath) -> Result<
         ])
     };
     let mut north_down = north_down;
-    let (x_range, y_range) = north_down.fitted_to_vehicle();
+    let (x_range, mut y_range) = north_down.fitted_to_vehicle();
+    // With a seabed: its profile under the vehicle, and the view extended down to it.
+    let seabed = series2(samples, |s| s.north_m, |s| -s.seabed_down_m);
+    let deepest = seabed.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    if deepest.is_finite() {
+        y_range.start = y_range.start.min(deepest - 0.05 * (y_range.end - deepest));
+        north_down
+            .lines
+            .push(Line::solid("seabed under the vehicle", C_BROWN, seabed));
+    }
     north_down.x_range = Some(x_range);
     north_down.y_range = Some(y_range);
     figure(path, |root| {
