@@ -26,7 +26,7 @@ const DT_S: f32 = 0.1;
 
 /// The shipped vehicle file, compiled in (a board crate can do the same, or generate a
 /// `const VehicleParams` in build.rs as mps2-an386 does).
-const VEHICLE_TOML: &str = include_str!("../../host-sim/vehicles/hugin-1000.toml");
+const VEHICLE_TOML: &str = include_str!("../../vehicles/hugin-1000.toml");
 
 fn autopilot() -> Autopilot {
     let params: VehicleParams = toml::from_str(VEHICLE_TOML).expect("vehicle file parses");

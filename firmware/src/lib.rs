@@ -19,7 +19,7 @@
 //!     VerticalReference, Waypoint, HEARTBEAT,
 //! };
 //!
-//! let toml = include_str!("../../host-sim/vehicles/hugin-1000.toml");
+//! let toml = include_str!("../../vehicles/hugin-1000.toml");
 //! let params: VehicleParams = toml::from_str(toml).expect("vehicle file parses");
 //! let mut ap = Autopilot::new(params, AutopilotConfig::default(), DEFAULT_TUNING)
 //!     .expect("vehicle and tuning are valid");

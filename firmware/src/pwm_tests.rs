@@ -5,7 +5,7 @@ use proptest::prelude::*;
 const DEG: f32 = core::f32::consts::PI / 180.0;
 
 fn hugin() -> PwmCalibration {
-    // HUGIN's limits (host-sim/vehicles/hugin-1000.toml): 20 deg, 230 RPM.
+    // HUGIN's limits (vehicles/hugin-1000.toml): 20 deg, 230 RPM.
     PwmCalibration {
         period_us: 20_000,
         dive_rudder: ChannelCalibration::standard(20.0 * DEG),

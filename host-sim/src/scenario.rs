@@ -189,8 +189,8 @@ pub const CASE_STUDY_TOML: &str = include_str!("../scenarios/hugin-case-study.to
 /// Vehicle files embedded in the binary: the path the embedded case study names one with,
 /// the name errors give it, and its text.
 const EMBEDDED_VEHICLES: &[(&str, &str, &str)] = &[(
-    "../vehicles/hugin-1000.toml",
-    "host-sim/vehicles/hugin-1000.toml (embedded)",
+    "../../vehicles/hugin-1000.toml",
+    "vehicles/hugin-1000.toml (embedded)",
     crate::vehicle::HUGIN_1000_TOML,
 )];
 

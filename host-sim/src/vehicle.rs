@@ -3,7 +3,7 @@
 //!
 //! A vehicle file is the serde form of `firmware::model::VehicleParams` (one source of truth
 //! for the firmware's control model and the simulator's truth model), e.g.
-//! `host-sim/vehicles/hugin-1000.toml`. Loading checks, in order: TOML syntax and field names
+//! `vehicles/hugin-1000.toml`. Loading checks, in order: TOML syntax and field names
 //! (`toml` names the bad key and line), `VehicleParams::validate()` (finite, in range, M
 //! positive definite), and the simulator's physical-consistency checks below. Every error
 //! names the file, the field and its value.
@@ -28,11 +28,11 @@ use serde::{Deserialize, Serialize};
 ///
 /// It is an APPROXIMATION (scaled REMUS 100 coefficients), see the file's header and
 /// docs/vehicle-model.md.
-pub const HUGIN_1000_TOML: &str = include_str!("../vehicles/hugin-1000.toml");
+pub const HUGIN_1000_TOML: &str = include_str!("../../vehicles/hugin-1000.toml");
 
-/// Directory holding the shipped vehicle files (`host-sim/vehicles`).
+/// Directory holding the shipped vehicle files (`vehicles/` at the repository root).
 pub fn vehicles_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../vehicles")
 }
 
 /// Parses and checks the embedded HUGIN 1000 approximation ([`HUGIN_1000_TOML`]).

@@ -91,7 +91,7 @@ fn an_error_prints_each_cause_once_and_no_backtrace() {
     // A missing vehicle file is found while the scenario loads: one line naming both files
     // (error_report's "caused by" lines are unit-tested in src/cli.rs).
     let scenario = host_sim::scenario::CASE_STUDY_TOML.replace(
-        "vehicle = \"../vehicles/hugin-1000.toml\"",
+        "vehicle = \"../../vehicles/hugin-1000.toml\"",
         "vehicle = \"nope.toml\"",
     );
     std::fs::write(dir.join("s.toml"), scenario).unwrap();
@@ -144,7 +144,7 @@ fn montecarlo_with_zero_runs_is_an_error_naming_the_range() {
 #[test]
 fn the_default_scenario_needs_no_path_of_the_build_machine() {
     // The binary holds no path into this crate's source tree (the default scenario's
-    // vehicle used to be `CARGO_MANIFEST_DIR/scenarios/../vehicles/hugin-1000.toml`).
+    // vehicle used to be `CARGO_MANIFEST_DIR/scenarios/../../vehicles/hugin-1000.toml`).
     let manifest_dir = env!("CARGO_MANIFEST_DIR").as_bytes();
     let image = std::fs::read(BIN).unwrap();
     assert!(

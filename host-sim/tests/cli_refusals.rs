@@ -16,7 +16,7 @@ fn temp_dir(name: &str) -> PathBuf {
 /// of way-point 37 is 0) written to `dir/forty.toml`, its vehicle given as an absolute path.
 fn forty_waypoints(dir: &Path) -> PathBuf {
     let text = host_sim::scenario::CASE_STUDY_TOML;
-    let vehicle = Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles/hugin-1000.toml");
+    let vehicle = Path::new(env!("CARGO_MANIFEST_DIR")).join("../vehicles/hugin-1000.toml");
     let list: Vec<String> = (0..40)
         .map(|i| {
             let east = if i % 2 == 0 { 0 } else { 50 };
@@ -36,7 +36,7 @@ fn forty_waypoints(dir: &Path) -> PathBuf {
         &text[end..]
     )
     .replace(
-        "vehicle = \"../vehicles/hugin-1000.toml\"",
+        "vehicle = \"../../vehicles/hugin-1000.toml\"",
         &format!("vehicle = {:?}", vehicle.display().to_string()),
     );
     let path = dir.join("forty.toml");

@@ -10,7 +10,7 @@ use std::path::Path;
 /// steps, the default tuning written out.
 const BASE: &str = r#"
 name = "refusals"
-vehicle = "../vehicles/hugin-1000.toml"
+vehicle = "../../vehicles/hugin-1000.toml"
 duration_s = 150.0
 
 [initial]
@@ -271,7 +271,7 @@ fn tuning_range_follows_the_control_rate() {
 #[test]
 fn repeated_poles_fail_synthesis_before_the_run() {
     let msg = refusal("yaw_poles = [-0.4, -0.6]", "yaw_poles = [-0.4, -0.4]");
-    let vehicle = scenarios_dir().join("../vehicles/hugin-1000.toml");
+    let vehicle = scenarios_dir().join("../../vehicles/hugin-1000.toml");
     assert_eq!(
         msg,
         format!(

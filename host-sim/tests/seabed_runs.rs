@@ -9,7 +9,7 @@ use std::path::Path;
 /// A depth-mode leg north at 90 m over a flat seabed at 120 m (grid -100..1100 m north).
 const BASE: &str = r#"
 name = "seabed"
-vehicle = "../vehicles/hugin-1000.toml"
+vehicle = "../../vehicles/hugin-1000.toml"
 plant_form = "realistic"
 duration_s = 120.0
 
@@ -117,10 +117,10 @@ fn a_grid_with_nodata_under_a_leg_is_refused_with_its_cell() {
                 NODATA_value -9999\n-120 -9999 -120 -120\n-120 -120 -120 -120\n\
                 -120 -120 -120 -120\n-120 -120 -120 -120\n";
     std::fs::write(dir.join("holed.asc"), grid).unwrap();
-    let vehicle = scenarios_dir().join("../vehicles/hugin-1000.toml");
+    let vehicle = scenarios_dir().join("../../vehicles/hugin-1000.toml");
     let text = BASE
         .replace(
-            "\"../vehicles/hugin-1000.toml\"",
+            "\"../../vehicles/hugin-1000.toml\"",
             &format!("{:?}", vehicle.display().to_string()),
         )
         .replace(

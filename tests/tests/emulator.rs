@@ -74,7 +74,7 @@ fn board_image() -> PathBuf {
         "firmware/src",
         "firmware/boards/mps2-an386/src",
         "protocol/src",
-        "host-sim/vehicles",
+        "vehicles",
     ] {
         assert!(
             newest(&root.join(src)) <= built,

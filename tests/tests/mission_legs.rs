@@ -11,7 +11,7 @@ use std::path::PathBuf;
 fn mission_file() -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("mission_legs");
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let vehicle = scenarios_dir().join("../vehicles/hugin-1000.toml");
+    let vehicle = scenarios_dir().join("../../vehicles/hugin-1000.toml");
     let text = format!(
         r#"
 name = "square-mission"

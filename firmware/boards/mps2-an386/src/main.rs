@@ -11,7 +11,7 @@
 //!   Without `-icount` QEMU's virtual clock is the host's monotonic clock, so board time is
 //!   wall time.
 //! - **Vehicle.** The same HUGIN parameters as host-sim, generated at build time from
-//!   `host-sim/vehicles/hugin-1000.toml` (build.rs), with the default configuration and
+//!   `vehicles/hugin-1000.toml` (build.rs), with the default configuration and
 //!   tuning: what `host_sim::runner::in_process_link` builds for a 10 Hz scenario.
 //! - **Exit.** Semihosting `SYS_EXIT`: success 100 ms of board time after a Shutdown command
 //!   (so the command's ack leaves the UART and the host reads it before QEMU closes the pty),
