@@ -118,7 +118,7 @@ pub struct Scenario {
     #[serde(default)]
     pub sensors: SensorConfig,
     /// Controller tuning uploaded at start (default: the firmware's `DEFAULT_TUNING`).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::formats::remote::optional_tuning")]
     #[schemars(with = "Option<crate::formats::remote::TuningDef>")]
     pub tuning: Option<ControllerTuning>,
     /// Injected link and sensor faults (default: none).

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{ensure, Context, Result};
 use host_sim::formats::{self, Key};
+use host_sim::scenario::{scenarios_dir, Scenario};
 use serde_json::Value;
 
 const BEGIN: &str = "<!-- keys: generated from the schema by host-sim/tests/formats.rs -->\n";
@@ -233,5 +234,25 @@ fn the_vehicle_mirror_reads_the_shipped_vehicle_as_the_firmware_does() -> Result
     let as_toml = toml::to_string(&tuning)?;
     let back = formats::remote::TuningDef::deserialize(toml::Deserializer::parse(&as_toml)?)?;
     assert_eq!(back, tuning);
+    Ok(())
+}
+
+#[test]
+fn an_unknown_tuning_key_is_refused_like_any_other() -> Result<()> {
+    let path = scenarios_dir().join("current-cross-track-ilos.toml");
+    let text = std::fs::read_to_string(&path)?;
+    let ok = Scenario::parse(&text, &path, scenarios_dir())?;
+    assert!(ok.tuning.is_some_and(|t| t.integral_los_gain == 0.2));
+    let typo = text.replace(
+        "integral_los_gain = 0.2",
+        "integral_los_gain = 0.2\nintegral_gain = 0.2",
+    );
+    assert_ne!(typo, text);
+    let e = Scenario::parse(&typo, &path, scenarios_dir()).expect_err("a typo in [tuning]");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("integral_gain") && msg.contains("current-cross-track-ilos.toml"),
+        "{msg}"
+    );
     Ok(())
 }

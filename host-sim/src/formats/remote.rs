@@ -12,7 +12,7 @@
 use firmware::model::{ActuationParams, DampingParams, MassParams, VehicleParams};
 use protocol::ControllerTuning;
 use schemars::JsonSchema;
-use serde::Deserialize;
+use serde::{Deserialize, Deserializer};
 
 /// Rigid-body and added-mass data (the entries of the paper's M, section VI).
 #[derive(Deserialize, JsonSchema)]
@@ -118,7 +118,7 @@ pub struct VehicleDef {
 
 /// Controller tuning: the human settings that gain synthesis turns into coefficients.
 #[derive(Deserialize, JsonSchema)]
-#[serde(remote = "ControllerTuning")]
+#[serde(remote = "ControllerTuning", deny_unknown_fields)]
 #[schemars(rename = "ControllerTuning")]
 pub struct TuningDef {
     /// Closed-loop poles of the surge/heave/pitch subsystem (int u, u, w, q), 1/s, real, < 0,
@@ -138,4 +138,14 @@ pub struct TuningDef {
     pub pitch_reference_limit_rad: f32,
     /// Integral-LOS gain (1/s); 0 disables integral LOS.
     pub integral_los_gain: f32,
+}
+
+/// Reads a scenario's optional `[tuning]` through [`TuningDef`], so an unknown key there is
+/// refused as everywhere else in a scenario (`ControllerTuning` itself accepts them).
+pub fn optional_tuning<'de, D: Deserializer<'de>>(
+    d: D,
+) -> Result<Option<ControllerTuning>, D::Error> {
+    #[derive(Deserialize)]
+    struct Checked(#[serde(with = "TuningDef")] ControllerTuning);
+    Ok(Option::<Checked>::deserialize(d)?.map(|c| c.0))
 }
