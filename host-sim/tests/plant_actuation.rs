@@ -116,3 +116,47 @@ fn the_vehicle_first_turns_the_way_the_rudders_say() {
         }
     }
 }
+
+#[test]
+fn no_initial_wrong_way_in_attitude_at_low_speed() {
+    // The engagement speed of the case study (0.3 m/s) and its cruise (1.25 m/s): from the
+    // first 10 Hz step on, a steering rudder moves the yaw and a dive rudder the pitch only the
+    // way the rudder says (the lateral and vertical position may first go the other way; the
+    // angles do not, so the attitude response is minimum phase).
+    let p = hugin_1000().unwrap();
+    for u in [0.3, 1.25] {
+        for (dive, steer) in [(0.0, 0.35), (0.35, 0.0), (0.0, -0.35), (-0.35, 0.0)] {
+            let mut plant = Plant::new(
+                &p,
+                PlantForm::Realistic,
+                &IntegratorConfig::default(),
+                &CurrentConfig::default(),
+                State::from_arrays(
+                    [0.0, 0.0, 30.0, 0.0, 0.0, 0.0],
+                    [u, 0.0, 0.0, 0.0, 0.0, 0.0],
+                ),
+            )
+            .unwrap();
+            plant.set_actuator_position(fin(0.0, dive, steer));
+            // +delta_S: yaw falls; +delta_D: pitch falls.
+            let (index, sign) = if steer != 0.0 {
+                (5, -f64::signum(steer))
+            } else {
+                (4, -f64::signum(dive))
+            };
+            for k in 0..20 {
+                let demand = ActuatorDemand {
+                    rpm: 0.0,
+                    dive_rudder_rad: dive,
+                    steering_rudder_rad: steer,
+                };
+                plant.step(&demand, 0.1).unwrap();
+                let angle = plant.state().eta[index];
+                assert!(
+                    angle * sign > 0.0,
+                    "u {u}, rudder ({dive}, {steer}), step {k}: angle {angle}"
+                );
+            }
+        }
+    }
+}

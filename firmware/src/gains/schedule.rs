@@ -57,7 +57,9 @@ fn lerp_gains(a: &ScheduledGains, b: &ScheduledGains, t: f32) -> ScheduledGains 
 
 impl GainSchedule {
     /// Synthesises every node in f64. `pole_scale(u)` multiplies the requested poles at speed
-    /// `u` (see `control` for why the bandwidth is reduced at low speed).
+    /// `u` (see `control` for why the bandwidth is reduced at low speed). A paper-form model
+    /// ([`ControlModel::is_paper_form`]) has the same coefficients at every speed and gets the
+    /// requested poles unscaled at every node: the paper's one constant gain set.
     pub fn synthesize(
         model: &ControlModel<f64>,
         tuning: &SynthesisTuning<f64>,
@@ -75,7 +77,11 @@ impl GainSchedule {
         let mut nodes = [zero; SCHEDULE_SPEEDS_MPS.len()];
         for (node, &u) in nodes.iter_mut().zip(SCHEDULE_SPEEDS_MPS.iter()) {
             let u = f64::from(u);
-            let s = pole_scale(u);
+            let s = if model.is_paper_form() {
+                1.0
+            } else {
+                pole_scale(u)
+            };
             let t = SynthesisTuning {
                 surge_pitch_poles: tuning.surge_pitch_poles.map(|p| p * s),
                 yaw_poles: tuning.yaw_poles.map(|p| p * s),

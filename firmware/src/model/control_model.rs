@@ -8,6 +8,12 @@
 //! difference to the true speed goes into `f`. With `u_s = u` the model is exact up to the
 //! neglected roll; with `u_s = U0` it is the paper's constant-coefficient model.
 //!
+//! The vehicle's `control_model` field ([`ControlModelForm`]) selects the form: `Realistic`
+//! as above, or `PaperForm`, where D and B_tau are the paper's constants at U0 =
+//! `reference_speed_mps` whatever the scheduling speed (the simulator's `paper_form` plant,
+//! eq. (36)); the speed remainder in `f` is then zero and only the surge damping
+//! `d11 + d1u |u|` and the quadratic terms depend on the motion.
+//!
 //! # Design
 //! The loop needs `A(u_s)`, `B(u_s)` and `f` every step, at a scheduling speed that changes
 //! every step. D is affine in `|u_s|` and `u_s` and B_tau affine in `u_s|u_s|`, so
@@ -21,8 +27,11 @@
 //! the defining formula, and `firmware/tests/control_model.rs` checks the blocks against an f64
 //! recomputation at 1,401 speeds (f32: within 1 ulp of each row's size).
 
-use super::VehicleParams;
+use super::{ControlModelForm, VehicleParams};
+
+mod trim;
 use nalgebra::{convert, RealField, SMatrix, SVector};
+pub use trim::PitchTrim;
 
 /// 5x5 matrix over `T`.
 pub type Mat5<T> = SMatrix<T, 5, 5>;
@@ -97,11 +106,11 @@ impl Premultiplied<f64> {
     /// `|u_s|` and `u_s` and B_tau affine in `u_s|u_s|`, see [`Coeffs::damping_linear`] and
     /// [`Coeffs::actuation`]; the test recomputes A and B at many speeds).
     fn new(m_inv: &Mat5<f64>, p: &Coeffs<f64>) -> Self {
-        let a = |u: f64| -(m_inv * p.damping_linear(u));
+        let a = |u: f64| -(m_inv * p.damping_linear(p.lift_speed(u)));
         let (a_pos, a_neg) = (a(1.0), a(-1.0));
         let a = [a(0.0), (a_pos + a_neg) * 0.5, (a_pos - a_neg) * 0.5];
-        let b_0 = m_inv * p.actuation(0.0);
-        let b = [b_0, m_inv * p.actuation(1.0) - b_0];
+        let b_0 = m_inv * p.actuation(p.lift_speed(0.0));
+        let b = [b_0, m_inv * p.actuation(p.lift_speed(1.0)) - b_0];
         let (uwq, vr) = ([U, W, Q], [V, R]);
         Self {
             a1: a.map(|a| pick(&a, uwq, uwq)),
@@ -129,6 +138,8 @@ impl Premultiplied<f64> {
 
 #[derive(Debug, Clone, Copy)]
 struct Coeffs<T> {
+    /// `Some(U0)` in the paper's form: the lift speeds are frozen there.
+    frozen_at: Option<T>,
     d11: T,
     d1u: T,
     body_lift: T,
@@ -162,7 +173,12 @@ impl<T: RealField + Copy> Coeffs<T> {
     fn new(vp: &VehicleParams) -> Self {
         let c = |x: f32| -> T { convert(f64::from(x)) };
         let (mp, d) = (&vp.mass, &vp.damping);
+        let frozen_at = match vp.control_model {
+            ControlModelForm::Realistic => None,
+            ControlModelForm::PaperForm => Some(c(vp.reference_speed_mps)),
+        };
         Self {
+            frozen_at,
             d11: c(d.d11),
             d1u: c(d.d1u),
             body_lift: c(d.body_lift_per_u),
@@ -208,6 +224,12 @@ impl<T: RealField + Copy> Coeffs<T> {
             z, self.m26, z, z, self.m66,
         );
         m
+    }
+
+    /// The speed the lift terms are evaluated at: `u_s`, or U0 in the paper's form.
+    #[inline(always)]
+    fn lift_speed(&self, u_s: T) -> T {
+        self.frozen_at.unwrap_or(u_s)
     }
 
     /// See [`ControlModel::damping_linear`]. Inlined so that a caller reading a few entries
@@ -261,6 +283,11 @@ impl<T: RealField + Copy> ControlModel<T> {
         })
     }
 
+    /// True if the model is in the paper's constant-coefficient form ([`ControlModelForm`]).
+    pub fn is_paper_form(&self) -> bool {
+        self.p.frozen_at.is_some()
+    }
+
     /// 5-DOF mass matrix M (section VI M without the roll row and column).
     pub fn mass_matrix(&self) -> Mat5<T> {
         self.p.mass()
@@ -272,15 +299,17 @@ impl<T: RealField + Copy> ControlModel<T> {
     }
 
     /// Linear damping matrix D(u_s) (Fossen convention, force = -D nu): hull lift ~ u_s, fin
-    /// lift from the fin angle of attack ~ u_s (params.rs).
+    /// lift from the fin angle of attack ~ u_s (params.rs); D(U0) at any `u_s` in the paper's
+    /// form.
     pub fn damping_linear(&self, u_s: T) -> Mat5<T> {
-        self.p.damping_linear(u_s)
+        self.p.damping_linear(self.p.lift_speed(u_s))
     }
 
     /// Actuator configuration B_tau(u_s), columns (T, delta_D, delta_S), fin force ~ u_s|u_s|
-    /// (section VI with the rudder columns in their corrected places, docs/deviations.md, item 2).
+    /// (section VI with the rudder columns in their corrected places, docs/deviations.md, item 2);
+    /// B_tau(U0) at any `u_s` in the paper's form.
     pub fn actuation(&self, u_s: T) -> Mat5x3<T> {
-        self.p.actuation(u_s)
+        self.p.actuation(self.p.lift_speed(u_s))
     }
 
     /// `A(u_s) = -M^-1 D(u_s)`, eq. (25) with the sign fixed (the defining formula; the loop

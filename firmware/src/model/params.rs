@@ -93,12 +93,31 @@ pub struct ActuationParams {
     pub rudder_rate_max_radps: f32,
 }
 
+/// The form in which the firmware builds its control model (`crate::model::ControlModel`).
+///
+/// Vehicle TOML spelling: `control_model = "realistic"` (the default when the field is absent)
+/// or `control_model = "paper_form"`, the same words as the simulator's plant forms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlModelForm {
+    /// Speed-scheduled: hull lift ~ `u`, fin force ~ `u|u|` (module doc), linear part evaluated
+    /// at the scheduling speed, gains tabulated over speed with the low-speed pole scaling.
+    #[default]
+    Realistic,
+    /// The paper's form, eq. (36): D and B_tau frozen at `reference_speed_mps` (U0), one gain
+    /// set (every schedule node equal, no pole scaling).
+    PaperForm,
+}
+
 /// Everything physical about one vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleParams {
     /// Reference speed at which the paper-form (constant-coefficient) model is frozen, m/s.
     pub reference_speed_mps: f32,
+    /// Form of the firmware's control model; default `realistic` ([`ControlModelForm`]).
+    #[serde(default)]
+    pub control_model: ControlModelForm,
     /// Mass, inertia and restoring data.
     pub mass: MassParams,
     /// Damping data.

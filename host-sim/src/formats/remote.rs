@@ -9,10 +9,12 @@
 //! and ranges; `crate::formats` tests that the shipped vehicle reads the same through the
 //! mirror as through the firmware's own `Deserialize` (and the same for a tuning).
 
-use firmware::model::{ActuationParams, DampingParams, MassParams, VehicleParams};
+use firmware::model::{
+    ActuationParams, ControlModelForm, DampingParams, MassParams, VehicleParams,
+};
 use protocol::ControllerTuning;
 use schemars::JsonSchema;
-use serde::{Deserialize, Deserializer};
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// Rigid-body and added-mass data (the entries of the paper's M, section VI).
 #[derive(Deserialize, JsonSchema)]
@@ -97,6 +99,20 @@ pub struct ActuationDef {
     pub rudder_rate_max_radps: f32,
 }
 
+/// The form in which the firmware builds its control model: `"realistic"` (the default when
+/// the field is absent) or `"paper_form"`, the same words as the simulator's plant forms.
+#[derive(Deserialize, Serialize, JsonSchema)]
+#[serde(remote = "ControlModelForm", rename_all = "snake_case")]
+#[schemars(rename = "ControlModelForm")]
+pub enum ControlModelFormDef {
+    /// Speed-scheduled: hull lift ~ `u`, fin force ~ `u|u|`, linear part evaluated at the
+    /// scheduling speed, gains tabulated over speed with the low-speed pole scaling.
+    Realistic,
+    /// The paper's form, eq. (36): D and B_tau frozen at `reference_speed_mps` (U0), one gain
+    /// set (every schedule node equal, no pole scaling).
+    PaperForm,
+}
+
 /// Everything physical about one vehicle.
 #[derive(Deserialize, JsonSchema)]
 #[serde(remote = "VehicleParams", deny_unknown_fields)]
@@ -105,6 +121,10 @@ pub struct VehicleDef {
     /// Reference speed at which the paper-form (constant-coefficient) model is frozen, m/s
     /// (> 0).
     pub reference_speed_mps: f32,
+    /// Form of the firmware's control model: `realistic` (speed-scheduled, the default) or
+    /// `paper_form` (constant coefficients at `reference_speed_mps`, one gain set).
+    #[serde(default, with = "ControlModelFormDef")]
+    pub control_model: ControlModelForm,
     /// Mass, inertia and restoring data.
     #[serde(with = "MassDef")]
     pub mass: MassParams,

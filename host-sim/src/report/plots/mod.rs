@@ -14,7 +14,10 @@
 //! way-points as markers.
 
 mod geometry;
+mod overlay;
 mod panel;
+
+pub use overlay::plot_error_overlay;
 
 use std::path::{Path, PathBuf};
 
