@@ -162,3 +162,31 @@ fn paper_reproduction_meets_the_paper_vertical_figure() {
         z.time_below_0_5m_s
     );
 }
+
+fn realistic_case_study_run() -> RunOutput {
+    let s = Scenario::case_study().expect("shipped scenario loads");
+    run_captured(&s).expect("case study runs")
+}
+
+#[test]
+#[ignore = "measured on the realistic case study: yaw 4.56 deg away from the LOS heading, pitch \
+            dip 2.90 deg (target <= 0.5 deg each): at the 0.3 m/s engagement the fins have 2 % \
+            of their 4-kn force and the sliding-mode laws divide by that authority"]
+fn realistic_case_study_has_no_wrong_way_start() {
+    let (away, dip) = wrong_way_deg(&realistic_case_study_run().samples);
+    assert!(
+        away <= 0.5 && dip <= 0.5,
+        "yaw away {away} deg, pitch dip {dip} deg"
+    );
+}
+
+#[test]
+#[ignore = "measured on the realistic case study: 30 dive-rudder rate reversals in one 10 s \
+            window (target <= 3): the 10 Hz step against the saturated dive rudder (20 Hz: 3)"]
+fn realistic_case_study_has_no_chattering() {
+    let s = realistic_case_study_run().summary;
+    let a = &s.actuators;
+    for q in [&a.propeller_rpm, &a.dive_rudder_deg, &a.steering_rudder_deg] {
+        assert!(q.max_reversals_in_window <= 3, "{q:?}");
+    }
+}
