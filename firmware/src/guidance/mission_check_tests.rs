@@ -6,23 +6,7 @@ use std::format;
 use std::string::String;
 
 fn upload(points: &[[f32; 3]]) -> MissionStart {
-    let mut waypoints = heapless::Vec::new();
-    for p in points {
-        waypoints
-            .push(Waypoint {
-                vertical: crate::guidance::Vertical::Depth,
-                position_ned_m: *p,
-                speed_mps: 1.5,
-            })
-            .unwrap();
-    }
-    MissionStart {
-        lookahead_horizontal_m: 20.0,
-        lookahead_vertical_m: 20.0,
-        acceptance_radius_m: 5.0,
-        total_waypoints: points.len() as u32,
-        waypoints,
-    }
+    crate::guidance::test_fixtures::mission_start(points, 5.0)
 }
 
 fn message(m: &MissionStart) -> String {

@@ -2,22 +2,7 @@
 use super::*;
 
 fn upload(points: &[[f32; 3]]) -> MissionStart {
-    let mut w = heapless::Vec::new();
-    for p in points {
-        w.push(Waypoint {
-            vertical: crate::guidance::Vertical::Depth,
-            position_ned_m: *p,
-            speed_mps: 1.5,
-        })
-        .unwrap();
-    }
-    MissionStart {
-        lookahead_horizontal_m: 20.0,
-        lookahead_vertical_m: 20.0,
-        acceptance_radius_m: 5.0,
-        total_waypoints: points.len() as u32,
-        waypoints: w,
-    }
+    crate::guidance::test_fixtures::mission_start(points, 5.0)
 }
 
 fn page(first_index: u32, points: &[[f32; 3]]) -> WaypointPage {

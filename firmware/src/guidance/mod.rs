@@ -8,6 +8,8 @@ pub mod mission;
 pub mod mission_check;
 pub mod route;
 pub mod steering;
+#[cfg(test)]
+mod test_fixtures;
 pub mod turn;
 pub mod waypoint;
 pub mod window;

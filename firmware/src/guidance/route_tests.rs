@@ -3,22 +3,7 @@ use super::*;
 use crate::guidance::{MissionStart, Waypoint};
 
 fn route(points: &[[f32; 3]], accept_m: f32) -> Route {
-    let mut w = heapless::Vec::new();
-    for p in points {
-        w.push(Waypoint {
-            vertical: crate::guidance::Vertical::Depth,
-            position_ned_m: *p,
-            speed_mps: 1.5,
-        })
-        .unwrap();
-    }
-    let up = MissionStart {
-        lookahead_horizontal_m: 20.0,
-        lookahead_vertical_m: 20.0,
-        acceptance_radius_m: accept_m,
-        total_waypoints: w.len() as u32,
-        waypoints: w,
-    };
+    let up = crate::guidance::test_fixtures::mission_start(points, accept_m);
     let limits = TurnLimits {
         yaw_rate_max_radps: 0.12,
         reference_speed_mps: 1.5,
