@@ -11,6 +11,13 @@
 //!
 //! The run asserts what it shows (Tracking is reached, every command is within the actuator
 //! limits, the watchdog fires when frames stop), so CI can run it as a check.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use firmware::link::FirmwareLink;
 use firmware::model::VehicleParams;

@@ -69,21 +69,17 @@
 //! assert!(matches!(replies.last(), Some(HostBound::Telemetry(_))));
 //! ```
 #![no_std]
-// `deny`, not `forbid`: `math::sqrt` is the one `allow`ed exception (the FPU's `vsqrt.f32`).
-#![deny(unsafe_code)]
+// Lints: `[workspace.lints]` in the root Cargo.toml (unsafe code denied: `math::sqrt` is the
+// one `allow`ed exception, the FPU's `vsqrt.f32`; no panic paths), and here no lossy casts
+// outside the tests.
 #![cfg_attr(
     not(test),
     deny(
-        clippy::unwrap_used,
-        clippy::expect_used,
-        clippy::panic,
-        clippy::indexing_slicing,
         clippy::cast_possible_truncation,
         clippy::cast_possible_wrap,
         clippy::cast_sign_loss
     )
 )]
-#![warn(missing_docs)]
 
 pub mod autopilot;
 pub mod config;

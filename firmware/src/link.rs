@@ -6,7 +6,7 @@
 //! A damaged frame is dropped and counted by the decoder; the counters reach the host in
 //! telemetry.
 
-use crate::autopilot::Autopilot;
+use crate::autopilot::{Autopilot, GainsProgress};
 use embedded_io::Write;
 use protocol::{encode_host_bound, HostBound, VehicleBound, VehicleDecoder, MAX_HOST_BOUND_FRAME};
 
@@ -77,6 +77,13 @@ impl FirmwareLink {
             }
         }
         Ok(handled)
+    }
+
+    /// Work between frames: one slice of a pending gain synthesis
+    /// ([`Autopilot::synthesis_slice`]). A board calls it from its main loop while no byte is
+    /// waiting, so an upload's synthesis never lands inside a step.
+    pub fn background(&mut self) -> GainsProgress {
+        self.autopilot.synthesis_slice()
     }
 
     /// Board-time watchdog (see [`Autopilot::board_tick`]); sends the failsafe command when it

@@ -1,11 +1,10 @@
 //! The one place where wire types (`protocol`) become domain types and back: the mission
-//! upload and its pages to guidance's way-points, the tuning to the controller's gains and the
-//! synthesis tuning, the controller's demands to an actuator command, and every refusal to
+//! upload and its pages to guidance's way-points, the uploaded tuning to the controller's
+//! [`Tuning`], the controller's demands to an actuator command, and every refusal to
 //! its wire reason.
 
-use crate::config::AutopilotConfig;
-use crate::control::{Demands, LoopGains};
-use crate::gains::{SynthesisError, SynthesisTuning, TuningError};
+use crate::control::Demands;
+use crate::gains::{SynthesisError, Tuning, TuningError};
 use crate::guidance::altitude::VerticalMode;
 use crate::guidance::{
     MissionError, MissionStart, Vertical, Waypoint, WaypointPage, MISSION_WINDOW_WAYPOINTS,
@@ -75,24 +74,17 @@ pub fn waypoint_page(p: &MissionPage) -> WaypointPage {
     }
 }
 
-/// The loop gains of a tuning.
-pub fn loop_gains(t: &ControllerTuning) -> LoopGains {
-    LoopGains {
+/// The domain form of an uploaded tuning (the one conversion from the wire type).
+pub fn tuning(t: &ControllerTuning) -> Tuning {
+    Tuning {
+        surge_pitch_poles: t.surge_pitch_poles,
+        yaw_poles: t.yaw_poles,
         k_sigma_pitch: t.k_sigma_pitch,
         k_sigma_yaw: t.k_sigma_yaw,
         reference_bandwidth_radps: t.reference_bandwidth_radps,
         speed_bandwidth_radps: t.speed_bandwidth_radps,
         pitch_reference_limit_rad: t.pitch_reference_limit_rad,
-    }
-}
-
-/// The f64 synthesis tuning of a tuning and the configuration's thrust weight.
-pub fn synthesis_tuning(t: &ControllerTuning, cfg: &AutopilotConfig) -> SynthesisTuning<f64> {
-    SynthesisTuning {
-        surge_pitch_poles: t.surge_pitch_poles.map(f64::from),
-        yaw_poles: t.yaw_poles.map(f64::from),
-        thrust_weight: f64::from(cfg.thrust_weight),
-        k_sigma_pitch: f64::from(t.k_sigma_pitch),
+        integral_los_gain: t.integral_los_gain,
     }
 }
 

@@ -6,7 +6,16 @@
 //! commands and telemetry, one of them having received the rejected request. Each such check is
 //! paired with a control showing that an *accepted* change of the same kind does alter the
 //! commands, so the comparison is able to fail.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 mod common;
+
+use common::{autopilot, is_neutral, mission};
 
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -26,11 +35,6 @@ static REQUEST_SEQ: AtomicU32 = AtomicU32::new(7000);
 
 fn next_seq() -> u32 {
     REQUEST_SEQ.fetch_add(1, Ordering::Relaxed)
-}
-
-fn autopilot() -> Autopilot {
-    Autopilot::new(common::hugin(), AutopilotConfig::default(), DEFAULT_TUNING)
-        .expect("HUGIN with the default tuning builds")
 }
 
 /// Sends one request and returns Ok on Ack, the reason on Nack; checks the echoed seq.
@@ -102,27 +106,6 @@ fn heartbeat(ap: &mut Autopilot, hb: Heartbeat) {
     );
 }
 
-fn mission(points: &[[f32; 3]]) -> MissionUpload {
-    let mut waypoints = heapless::Vec::new();
-    for p in points {
-        waypoints
-            .push(Waypoint {
-                vertical: protocol::VerticalReference::Depth,
-                position_ned_m: *p,
-                speed_mps: 1.5,
-            })
-            .expect("fits");
-    }
-    MissionUpload {
-        seq: 0,
-        lookahead_horizontal_m: 20.0,
-        lookahead_vertical_m: 20.0,
-        acceptance_radius_m: 10.0,
-        total_waypoints: waypoints.len() as u32,
-        waypoints,
-    }
-}
-
 /// A 2 km leg due north at 100 m depth.
 fn north_leg() -> MissionUpload {
     mission(&[[0.0, 0.0, 100.0], [2000.0, 0.0, 100.0]])
@@ -162,22 +145,18 @@ fn cruise(k: u32) -> SensorFrame {
 }
 
 /// One sensor frame through `handle`: the actuator command and the telemetry of the step.
+/// Checks that both answer the frame and report the mode after the step.
 fn step(ap: &mut Autopilot, f: &SensorFrame) -> (ActuatorCommand, Telemetry) {
-    let replies = ap.handle(&VehicleBound::Sensor(*f));
-    match replies.as_slice() {
-        [HostBound::Actuator(c), HostBound::Telemetry(t)] => {
-            assert_eq!(c.seq, f.seq, "command answers the frame");
-            assert_eq!(t.seq, f.seq, "telemetry belongs to the frame");
-            assert_eq!(c.mode, ap.mode(), "command reports the mode after the step");
-            assert_eq!(
-                t.mode,
-                ap.mode(),
-                "telemetry reports the mode after the step"
-            );
-            (*c, *t)
-        }
-        other => panic!("a sensor frame gets actuator + telemetry, got {other:?}"),
-    }
+    let (c, t) = common::step(ap, f);
+    assert_eq!(c.seq, f.seq, "command answers the frame");
+    assert_eq!(t.seq, f.seq, "telemetry belongs to the frame");
+    assert_eq!(c.mode, ap.mode(), "command reports the mode after the step");
+    assert_eq!(
+        t.mode,
+        ap.mode(),
+        "telemetry reports the mode after the step"
+    );
+    (c, t)
 }
 
 fn run(ap: &mut Autopilot, frames: impl IntoIterator<Item = u32>) -> Vec<ActuatorCommand> {
@@ -197,10 +176,6 @@ fn run_full(ap: &mut Autopilot, frames: impl IntoIterator<Item = u32>) -> Vec<Tr
             (c, t.reference, t.sliding, t.path_error_m)
         })
         .collect()
-}
-
-fn is_neutral(c: &ActuatorCommand) -> bool {
-    c.rpm == 0.0 && c.dive_rudder_rad == 0.0 && c.steering_rudder_rad == 0.0
 }
 
 /// The commands drive something: the propeller runs and both rudders move.
@@ -656,7 +631,12 @@ fn invalid_tunings_are_nacked_and_the_previous_gains_stay_active() {
     t.surge_pitch_poles = [-0.25, -0.4, -0.5, -0.8];
     assert_eq!(upload_tuning(&mut c, t), Ok(()));
     assert_eq!(*c.tuning(), t);
-    swapped.extend(run_full(&mut c, 21..k + 20));
+    // While tracking, the gains are synthesised between steps (one slice per frame here, as a
+    // board's loop runs them) and swapped in at a step boundary.
+    for j in 21..k + 20 {
+        let _ = c.synthesis_slice();
+        swapped.extend(run_full(&mut c, j..j + 1));
+    }
     assert_eq!(swapped[..20], reference[..20]);
     assert_ne!(swapped[20..], reference[20..]);
 }

@@ -7,6 +7,13 @@
 //! - the yaw law treats a heading error across the +-pi wrap as the short way round;
 //! - the surge law's speed integral does not wind up while thrust is saturated the way the
 //!   error pushes, and integrates again once it is not (conditional integration in the loop).
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 mod common;
 
 use firmware::control::{surge_pitch, yaw, SurgePitchInput, SurgePitchState, YawInput};

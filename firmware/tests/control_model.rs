@@ -3,6 +3,13 @@
 //! against the defining formulas of eq. (25), `A = -M^-1 D(u_s)`, `B = M^-1 B_tau(u_s)`,
 //! `f = M^-1 (-C nu - D_n nu - g)`, recomputed here in f64 from the vehicle parameters at
 //! every evaluation, over many speeds of both signs.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 mod common;
 
 use firmware::model::{ControlModel, VehicleParams};

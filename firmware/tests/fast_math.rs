@@ -5,6 +5,13 @@
 //! values. Each checker is also run on a deliberately worse approximation, which must fail.
 //!
 //! The test profile builds at `opt-level = 2`; the whole file runs in a few seconds.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use firmware::math::{
     asin, atan, atan2, cos, sin, sin_cos, sqrt, ATAN_MAX_ABS_ERROR, SIN_COS_MAX_ABS_ERROR,

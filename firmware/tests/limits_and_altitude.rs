@@ -3,6 +3,13 @@
 //! `stop` goes neutral, `surface` drives the ascent (and the PWM stage passes it through), the
 //! drop-weight flag rides on every failsafe command, and an altitude leg tracks the DVL
 //! altitude or falls back to depth hold without it.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 mod common;
 
 use firmware::pwm::PwmCalibration;

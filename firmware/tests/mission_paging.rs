@@ -1,6 +1,13 @@
 //! Streamed missions through the autopilot's request handler (protocol SPEC.md section 5.3):
 //! pages are accepted while tracking, a refused page changes nothing, a starved mission holds
 //! its leg and says so, and a mission whose first way-points were dropped cannot be re-armed.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 mod common;
 
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};

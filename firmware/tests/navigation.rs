@@ -1,6 +1,13 @@
 //! Body/NED rotation and the current estimate (`firmware::navigation`), against independent
 //! computations: the rotation as a product of the three elementary rotations in f64, and the
 //! filter against its closed-form step response.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use firmware::navigation::{
     body_to_ned, ned_to_body, usable_water_velocity, CurrentEstimate, Rotation,

@@ -1,6 +1,13 @@
 //! Gain synthesis against independent computations: characteristic polynomials of the closed
 //! loops (Faddeev-LeVerrier, independent of the placement method), the zero-eigenvalue
 //! property of h, and the sliding dynamics' eigenvalues.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 mod common;
 
 use firmware::gains::linalg::char_poly;

@@ -4,6 +4,13 @@
 //! slope matches a central finite difference, the inverse (`trim_sin_for_deflection`)
 //! returns the pitch whose trim needs exactly that deflection, and without `Z_w|w|` the trim
 //! is the linear one of `pitch_trim` times `sin(theta)`. Both model forms.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 mod common;
 
 use firmware::model::{ControlModel, ControlModelForm, Vec5, VehicleParams};

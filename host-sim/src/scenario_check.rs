@@ -63,7 +63,8 @@ pub fn prepare(s: &mut Scenario) -> Result<(), String> {
     check_speed_profile(s)?;
     check_initial(s)?;
     let tuning = s.tuning();
-    validate_tuning(&tuning, cfg.loop_period_s).map_err(|e| format!("tuning.{e}"))?;
+    validate_tuning(&firmware::wire::tuning(&tuning), cfg.loop_period_s)
+        .map_err(|e| format!("tuning.{e}"))?;
     check_environment(s)?;
     crate::seabed::check::prepare(s)?;
     check_vehicle(s)?;

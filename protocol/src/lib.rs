@@ -8,17 +8,9 @@
 //! - [`size`]: worst-case payload and frame sizes per message kind and direction.
 //! - [`fingerprint`]: the schema fingerprint carried in the [`Heartbeat`].
 #![no_std]
+// Stricter than the workspace's `deny` (root Cargo.toml `[workspace.lints]`, which also
+// holds the panic lints): no `allow` can bring unsafe code in.
 #![forbid(unsafe_code)]
-#![cfg_attr(
-    not(test),
-    deny(
-        clippy::unwrap_used,
-        clippy::expect_used,
-        clippy::panic,
-        clippy::indexing_slicing
-    )
-)]
-#![warn(missing_docs)]
 
 #[cfg(test)]
 extern crate std;

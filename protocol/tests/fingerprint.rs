@@ -1,5 +1,12 @@
 //! The schema fingerprint is pinned, and it is a function of the layout alone: an exact mirror
 //! of a message gives the same value, every kind of layout change gives a different one.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 #![allow(dead_code)] // the mirror types exist for their schema only
 
 use postcard_schema::Schema;

@@ -3,6 +3,13 @@
 //! SPEC.md holds one fenced block per example and layer, opened by "```hex frame=<name>" or
 //! "```hex payload=<name>". The tests parse those blocks, so the spec cannot drift from the
 //! code. On a mismatch the failure message prints the block to paste.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 mod common;
 

@@ -5,6 +5,13 @@
 //!
 //! Messages are compared by their payload bytes, so NaN floats (any bit pattern is generated)
 //! compare equal when they are bitwise equal.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 mod common;
 

@@ -1,5 +1,12 @@
 //! Every message kind's worst case fits, and attains, its documented maximum; the size
 //! formulas and numbers quoted in SPEC.md section 7 hold.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 mod common;
 

@@ -1,5 +1,12 @@
 //! Decoder behaviour on hand-built streams: resynchronisation, each error class and its
 //! counter, recovery of a run-in frame, chunked feeding.
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 mod common;
 

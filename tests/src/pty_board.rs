@@ -98,6 +98,7 @@ impl PtyBoard {
                 replies.clear();
                 fw.tick(now_ms, &mut replies).unwrap();
                 fw.on_bytes(&buf[..n], &mut replies).unwrap();
+                let _ = fw.background();
                 // One write per step's replies, as a UART DMA transfer would send them.
                 if !replies.is_empty() && master.write_all(&replies).is_err() {
                     break;

@@ -6,9 +6,12 @@
 //! frame's timestamp as its clock (docs/design.md, Lock-step). It never fails: faults become mode
 //! changes and status flags, and every output is finite and within the actuator limits.
 //! Requests (mission, parameters, commands) are handled by [`Autopilot::handle`], which
-//! validates and synthesises before anything takes effect; a rejected request leaves the
-//! previous mission and gains active. Board time (a timer) reaches the loop through
-//! [`Autopilot::board_tick`], which detects that frames stopped.
+//! validates before anything takes effect; a rejected request leaves the previous mission and
+//! gains active. A parameter upload while the controller drives the vehicle (Tracking,
+//! Failsafe) is synthesised later, one slice per [`Autopilot::synthesis_slice`] call between
+//! steps, and swapped in at a step boundary (docs/design.md, Parameter uploads). Board time
+//! (a timer) reaches the loop through [`Autopilot::board_tick`], which detects that frames
+//! stopped.
 //!
 //! The parts: [`supervisor`] (modes, frame validation, staleness, failsafes, envelope),
 //! `guidance` (route and LOS, [`crate::guidance::steer`]), [`crate::control::controller`]
@@ -17,11 +20,12 @@
 
 pub mod supervisor;
 mod track;
+mod tuning;
 
 use crate::config::AutopilotConfig;
 use crate::control::controller::{self, ReferenceLimits};
 use crate::control::ActuatorLimits;
-use crate::gains::{GainSchedule, SynthesisError, TuningError};
+use crate::gains::{SynthesisError, TuningError};
 use crate::guidance::{AltitudeGuidance, IntegralLos3d, Mission, Route, TurnLimits};
 use crate::model::{ControlModel, ParamError, VehicleParams};
 pub use crate::navigation::body_to_ned;
@@ -51,15 +55,7 @@ pub enum AutopilotError {
 /// Tuning range checks, kept here for callers of `firmware::autopilot::validate_tuning`.
 pub use crate::gains::tuning::validate_tuning;
 
-fn synthesize_schedule(
-    model: &ControlModel<f64>,
-    t: &ControllerTuning,
-    cfg: &AutopilotConfig,
-) -> Result<GainSchedule, SynthesisError> {
-    let st = wire::synthesis_tuning(t, cfg);
-    let u_ref = f64::from(cfg.pole_reference_speed_mps);
-    GainSchedule::synthesize(model, &st, |u| (u / u_ref).min(1.0))
-}
+pub use tuning::GainsProgress;
 
 /// Guidance memory cleared with the controller's (on arm and on recovery).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -76,6 +72,8 @@ pub struct Autopilot {
     params: VehicleParams,
     model64: ControlModel<f64>,
     tuning: ControllerTuning,
+    /// An accepted tuning whose gain table is being synthesised (the second buffer).
+    pending: Option<tuning::Pending>,
     supervisor: Supervisor,
     control: controller::Config,
     control_state: controller::State,
@@ -116,9 +114,11 @@ impl Autopilot {
             .map_err(|_| AutopilotError::Vehicle(ParamError::MassNotPositiveDefinite))?;
         let model64 = ControlModel::<f64>::new(&params)
             .map_err(|_| AutopilotError::Vehicle(ParamError::MassNotPositiveDefinite))?;
-        validate_tuning(&tuning, cfg.loop_period_s).map_err(AutopilotError::Tuning)?;
-        let schedule =
-            synthesize_schedule(&model64, &tuning, &cfg).map_err(AutopilotError::Synthesis)?;
+        let domain = wire::tuning(&tuning);
+        validate_tuning(&domain, cfg.loop_period_s).map_err(AutopilotError::Tuning)?;
+        let schedule = tuning::builder(&domain, &cfg)
+            .finish(&model64)
+            .map_err(AutopilotError::Synthesis)?;
         let a = &params.actuation;
         let control = controller::Config {
             model,
@@ -129,7 +129,7 @@ impl Autopilot {
                 rudder_max_rad: a.rudder_max_rad,
                 rudder_rate_radps: a.rudder_rate_max_radps,
             },
-            gains: wire::loop_gains(&tuning),
+            gains: domain.loop_gains(),
             references: ReferenceLimits {
                 pitch_rate_max_radps: cfg.pitch_rate_max_radps,
                 yaw_rate_max_radps: cfg.yaw_rate_max_radps,
@@ -144,6 +144,7 @@ impl Autopilot {
             params,
             model64,
             tuning,
+            pending: None,
             supervisor: Supervisor::new(cfg),
             control,
             control_state: controller::State::default(),
@@ -182,9 +183,10 @@ impl Autopilot {
         &self.params
     }
 
-    /// Active tuning.
+    /// The tuning last accepted: in force, or with its gains still being synthesised
+    /// ([`Autopilot::gains_pending`]; the previous tuning's gains act until the swap).
     pub fn tuning(&self) -> &ControllerTuning {
-        &self.tuning
+        self.pending.as_ref().map_or(&self.tuning, |p| &p.wire)
     }
 
     /// True once a Shutdown command was received.
@@ -298,20 +300,14 @@ impl Autopilot {
         Ok(())
     }
 
-    fn load_tuning(&mut self, t: &ControllerTuning) -> Result<(), NackReason> {
-        validate_tuning(t, self.cfg.loop_period_s)?;
-        self.control.schedule = synthesize_schedule(&self.model64, t, &self.cfg)?;
-        self.control.gains = wire::loop_gains(t);
-        self.tuning = *t;
-        Ok(())
-    }
-
     #[inline(never)]
     fn command(&mut self, c: Command) -> Result<Transition, NackReason> {
         let mission = self.route.as_ref().map(|r| r.mission().can_restart());
         let t = self.supervisor.command(c, mission)?;
         match t {
             Transition::Armed => {
+                // A run starts on the gains last accepted.
+                self.finish_pending_gains();
                 if let Some(route) = self.route.as_mut() {
                     route.restart();
                 }

@@ -18,6 +18,8 @@ impl Autopilot {
     // Not inlined into `handle`: its frame stays off the request paths (and theirs off it).
     #[inline(never)]
     pub fn step(&mut self, f: &SensorFrame) -> ActuatorCommand {
+        // A step boundary: gains synthesised since the last step take effect now.
+        self.swap_ready_gains();
         self.telemetry.seq = f.seq;
         self.telemetry.vertical_mode = protocol::VerticalMode::Depth;
         let verdict = self.supervisor.admit(f);

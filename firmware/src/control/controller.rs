@@ -292,3 +292,7 @@ pub fn step(
         sliding: [sp.sigma, yw.sigma],
     }
 }
+
+#[cfg(test)]
+#[path = "controller_tests.rs"]
+mod tests;

@@ -42,6 +42,39 @@ fn to_f32(g: &SubsystemGains<f64>) -> ScheduledGains {
     }
 }
 
+/// An all-zero gain set (the unfilled slots of a table under construction).
+const ZERO_GAINS: ScheduledGains = SubsystemGains {
+    k1: SMatrix::<f32, 2, 4>::from_array_storage(nalgebra::ArrayStorage([[0.0; 2]; 4])),
+    h1: SVector::<f32, 5>::from_array_storage(nalgebra::ArrayStorage([[0.0; 5]; 1])),
+    h1_a1c: SVector::<f32, 5>::from_array_storage(nalgebra::ArrayStorage([[0.0; 5]; 1])),
+    g1: SVector::<f32, 2>::from_array_storage(nalgebra::ArrayStorage([[0.0; 2]; 1])),
+    k2: SVector::<f32, 2>::from_array_storage(nalgebra::ArrayStorage([[0.0; 2]; 1])),
+    h2: SVector::<f32, 3>::from_array_storage(nalgebra::ArrayStorage([[0.0; 3]; 1])),
+    g2: 0.0,
+};
+
+/// The f32 gains of one node at speed `u` (m/s): the requested poles times `pole_scale(u)`,
+/// unscaled for a paper-form model ([`GainSchedule::synthesize`]).
+fn synthesize_node(
+    model: &ControlModel<f64>,
+    tuning: &SynthesisTuning<f64>,
+    u: f64,
+    pole_scale: impl Fn(f64) -> f64,
+) -> Result<ScheduledGains, SynthesisError> {
+    let s = if model.is_paper_form() {
+        1.0
+    } else {
+        pole_scale(u)
+    };
+    let t = SynthesisTuning {
+        surge_pitch_poles: tuning.surge_pitch_poles.map(|p| p * s),
+        yaw_poles: tuning.yaw_poles.map(|p| p * s),
+        thrust_weight: tuning.thrust_weight,
+        k_sigma_pitch: tuning.k_sigma_pitch,
+    };
+    Ok(to_f32(&synthesize(model, u, &t)?))
+}
+
 fn lerp_gains(a: &ScheduledGains, b: &ScheduledGains, t: f32) -> ScheduledGains {
     let s = 1.0 - t;
     SubsystemGains {
@@ -65,30 +98,9 @@ impl GainSchedule {
         tuning: &SynthesisTuning<f64>,
         pole_scale: impl Fn(f64) -> f64,
     ) -> Result<Self, SynthesisError> {
-        let zero = SubsystemGains {
-            k1: SMatrix::<f32, 2, 4>::zeros(),
-            h1: SVector::<f32, 5>::zeros(),
-            h1_a1c: SVector::<f32, 5>::zeros(),
-            g1: SVector::<f32, 2>::zeros(),
-            k2: SVector::<f32, 2>::zeros(),
-            h2: SVector::<f32, 3>::zeros(),
-            g2: 0.0,
-        };
-        let mut nodes = [zero; SCHEDULE_SPEEDS_MPS.len()];
+        let mut nodes = [ZERO_GAINS; SCHEDULE_SPEEDS_MPS.len()];
         for (node, &u) in nodes.iter_mut().zip(SCHEDULE_SPEEDS_MPS.iter()) {
-            let u = f64::from(u);
-            let s = if model.is_paper_form() {
-                1.0
-            } else {
-                pole_scale(u)
-            };
-            let t = SynthesisTuning {
-                surge_pitch_poles: tuning.surge_pitch_poles.map(|p| p * s),
-                yaw_poles: tuning.yaw_poles.map(|p| p * s),
-                thrust_weight: tuning.thrust_weight,
-                k_sigma_pitch: tuning.k_sigma_pitch,
-            };
-            *node = to_f32(&synthesize(model, u, &t)?);
+            *node = synthesize_node(model, tuning, f64::from(u), &pole_scale)?;
         }
         Ok(Self { nodes })
     }
@@ -113,5 +125,73 @@ impl GainSchedule {
             prev = node;
         }
         *prev
+    }
+}
+
+/// A gain table synthesised one node per [`ScheduleBuilder::slice`] call: a bounded piece of
+/// work (one f64 synthesis at one speed) that a board runs between steps, so that a parameter
+/// upload never delays a step by the whole synthesis (docs/design.md, Parameter uploads). The
+/// poles are scaled by `min(u / pole_reference_speed, 1)` at node speed `u`, as the
+/// autopilot's start-up synthesis does; the finished table equals
+/// [`GainSchedule::synthesize`]'s bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScheduleBuilder {
+    tuning: SynthesisTuning<f64>,
+    pole_reference_speed_mps: f64,
+    next: usize,
+    nodes: [ScheduledGains; SCHEDULE_SPEEDS_MPS.len()],
+}
+
+impl ScheduleBuilder {
+    /// Slices of a whole table (one per scheduling speed).
+    pub const SLICES: usize = SCHEDULE_SPEEDS_MPS.len();
+
+    /// A table to build for `tuning`, poles scaled below `pole_reference_speed_mps` (> 0).
+    pub fn new(tuning: SynthesisTuning<f64>, pole_reference_speed_mps: f64) -> Self {
+        Self {
+            tuning,
+            pole_reference_speed_mps,
+            next: 0,
+            nodes: [ZERO_GAINS; SCHEDULE_SPEEDS_MPS.len()],
+        }
+    }
+
+    /// The pole scale at speed `u`.
+    fn pole_scale(&self, u: f64) -> f64 {
+        (u / self.pole_reference_speed_mps).min(1.0)
+    }
+
+    /// True once every node is synthesised.
+    pub fn is_complete(&self) -> bool {
+        self.next >= Self::SLICES
+    }
+
+    /// Synthesises the next node; `Ok(true)` once the table is complete (and from then on).
+    pub fn slice(&mut self, model: &ControlModel<f64>) -> Result<bool, SynthesisError> {
+        let Some(&u) = SCHEDULE_SPEEDS_MPS.get(self.next) else {
+            return Ok(true);
+        };
+        let u = f64::from(u);
+        let gains = synthesize_node(model, &self.tuning, u, |u| self.pole_scale(u))?;
+        if let Some(node) = self.nodes.get_mut(self.next) {
+            *node = gains;
+        }
+        self.next = self.next.saturating_add(1);
+        Ok(self.is_complete())
+    }
+
+    /// The table, once complete ([`ScheduleBuilder::is_complete`]).
+    pub fn table(&self) -> Option<GainSchedule> {
+        if self.is_complete() {
+            Some(GainSchedule { nodes: self.nodes })
+        } else {
+            None
+        }
+    }
+
+    /// Runs the remaining slices at once and returns the table.
+    pub fn finish(mut self, model: &ControlModel<f64>) -> Result<GainSchedule, SynthesisError> {
+        while !self.slice(model)? {}
+        Ok(GainSchedule { nodes: self.nodes })
     }
 }

@@ -230,6 +230,24 @@ fn solve_error(e: SolveError, subsystem: &'static str) -> SynthesisError {
     }
 }
 
+/// The checks of [`synthesize`] that need no model: the thrust weight, the poles (finite,
+/// negative, distinct) and `k_sigma_pitch` (finite, > 0). Cheap, so an upload can be refused
+/// at once even when its synthesis runs later.
+pub fn check_tuning<T: RealField + Copy>(
+    tuning: &SynthesisTuning<T>,
+) -> Result<(), SynthesisError> {
+    let wt = tuning.thrust_weight;
+    if !wt.is_finite() || wt < T::zero() || wt > T::one() {
+        return Err(SynthesisError::ThrustWeightOutOfRange);
+    }
+    check_poles(&tuning.surge_pitch_poles, "surge_pitch_poles")?;
+    let ks = tuning.k_sigma_pitch;
+    if !(ks.is_finite() && ks > T::zero()) {
+        return Err(SynthesisError::SlidingModeUnstable("k_sigma_pitch"));
+    }
+    check_poles(&tuning.yaw_poles, "yaw_poles")
+}
+
 /// Full synthesis at scheduling speed `u_s`.
 pub fn synthesize<T: RealField + Copy>(
     model: &ControlModel<T>,

@@ -1,4 +1,5 @@
-//! Range checks of an uploaded [`ControllerTuning`] (gain synthesis is checked separately).
+//! The controller's tuning ([`Tuning`], converted once from the wire's `ControllerTuning` by
+//! `crate::wire::tuning`) and its range checks (gain synthesis is checked separately).
 //!
 //! Every field has one allowed interval, which depends on the loop period `T` where a rate is
 //! involved: a pole, sliding gain or filter bandwidth must stay below `0.5 / T` (at most half
@@ -16,8 +17,54 @@
 //! any non-finite value (`NonFinite`), then any pole that is not negative (`UnstablePoles`),
 //! then any value outside its interval (`BadGain`).
 
+use super::synthesis::SynthesisTuning;
+use crate::control::LoopGains;
 use core::fmt;
-use protocol::ControllerTuning;
+
+/// The controller's settings: closed-loop poles, sliding and reference gains, the pitch
+/// reference limit and the integral-LOS gain (the fields of the wire's `ControllerTuning`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tuning {
+    /// Poles of (int u, u, w, q), 1/s.
+    pub surge_pitch_poles: [f32; 4],
+    /// Poles of (v, r), 1/s.
+    pub yaw_poles: [f32; 2],
+    /// Sliding-surface gain k_sigma1 of eq. (33), 1/s.
+    pub k_sigma_pitch: f32,
+    /// Sliding-surface gain of the yaw controller, 1/s.
+    pub k_sigma_yaw: f32,
+    /// Natural frequency of the pitch and yaw reference filters, rad/s.
+    pub reference_bandwidth_radps: f32,
+    /// Natural frequency of the surge-speed reference filter, rad/s.
+    pub speed_bandwidth_radps: f32,
+    /// Magnitude limit of the pitch reference, rad.
+    pub pitch_reference_limit_rad: f32,
+    /// Integral-LOS gain, 1/s (0: plain LOS).
+    pub integral_los_gain: f32,
+}
+
+impl Tuning {
+    /// The gains the loop uses directly (not synthesised).
+    pub fn loop_gains(&self) -> LoopGains {
+        LoopGains {
+            k_sigma_pitch: self.k_sigma_pitch,
+            k_sigma_yaw: self.k_sigma_yaw,
+            reference_bandwidth_radps: self.reference_bandwidth_radps,
+            speed_bandwidth_radps: self.speed_bandwidth_radps,
+            pitch_reference_limit_rad: self.pitch_reference_limit_rad,
+        }
+    }
+
+    /// The f64 synthesis settings of this tuning with thrust weight `thrust_weight`.
+    pub fn synthesis(&self, thrust_weight: f32) -> SynthesisTuning<f64> {
+        SynthesisTuning {
+            surge_pitch_poles: self.surge_pitch_poles.map(f64::from),
+            yaw_poles: self.yaw_poles.map(f64::from),
+            thrust_weight: f64::from(thrust_weight),
+            k_sigma_pitch: f64::from(self.k_sigma_pitch),
+        }
+    }
+}
 
 /// Largest accepted pitch-reference limit, rad (69 deg; the envelope's pitch limit).
 pub const PITCH_REFERENCE_LIMIT_MAX_RAD: f32 = 1.2;
@@ -90,7 +137,8 @@ impl fmt::Display for Interval {
     }
 }
 
-/// A field of [`ControllerTuning`]; the pole arrays carry the element index.
+/// A field of [`Tuning`] (named as in the wire's `ControllerTuning`); the pole arrays carry
+/// the element index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TuningField {
     /// `surge_pitch_poles[i]`.
@@ -207,10 +255,7 @@ impl fmt::Display for TuningError {
 }
 
 /// Every field of `t` with its value and allowed interval at loop period `loop_period_s`.
-pub fn tuning_ranges(
-    t: &ControllerTuning,
-    loop_period_s: f32,
-) -> [(TuningField, f32, Interval); 12] {
+pub fn tuning_ranges(t: &Tuning, loop_period_s: f32) -> [(TuningField, f32, Interval); 12] {
     let fastest = 0.5 / loop_period_s;
     let pole = Interval::open(-fastest, 0.0);
     let rate = Interval::open(0.0, fastest);
@@ -242,7 +287,7 @@ pub fn tuning_ranges(
 }
 
 /// Validates tuning ranges (not synthesis) against the loop period (module doc).
-pub fn validate_tuning(t: &ControllerTuning, loop_period_s: f32) -> Result<(), TuningError> {
+pub fn validate_tuning(t: &Tuning, loop_period_s: f32) -> Result<(), TuningError> {
     let all = tuning_ranges(t, loop_period_s);
     if let Some(&(field, value, range)) = all.iter().find(|e| !e.1.is_finite()) {
         return Err(TuningError::NonFinite {
@@ -271,101 +316,5 @@ pub fn validate_tuning(t: &ControllerTuning, loop_period_s: f32) -> Result<(), T
 }
 
 #[cfg(test)]
-mod tests {
-    extern crate std;
-    use super::*;
-    use crate::config::DEFAULT_TUNING;
-    use protocol::NackReason;
-    use std::format;
-
-    #[test]
-    fn default_tuning_is_valid_at_ten_hertz() {
-        assert_eq!(validate_tuning(&DEFAULT_TUNING, 0.1), Ok(()));
-    }
-
-    #[test]
-    fn rate_limit_is_half_a_radian_per_period() {
-        // At T = 0.1 s the limit is 5 rad/s: 4.99 passes, 5.0 (w T = 0.5) does not.
-        let mut t = DEFAULT_TUNING;
-        t.k_sigma_yaw = 4.99;
-        assert_eq!(validate_tuning(&t, 0.1), Ok(()));
-        t.k_sigma_yaw = 5.0;
-        let e = validate_tuning(&t, 0.1).unwrap_err();
-        assert_eq!(format!("{e}"), "k_sigma_yaw = 5 is out of range (0, 5)");
-        assert_eq!(NackReason::from(e), NackReason::BadGain);
-        // At 20 Hz the same value passes (limit 10 rad/s).
-        assert_eq!(validate_tuning(&t, 0.05), Ok(()));
-    }
-
-    type Case = (fn(&mut ControllerTuning), &'static str, NackReason);
-
-    #[test]
-    fn each_kind_names_field_value_and_range() {
-        let cases: [Case; 7] = [
-            (
-                |t| t.surge_pitch_poles[2] = f32::NAN,
-                "surge_pitch_poles[2] = NaN is out of range (-5, 0)",
-                NackReason::NonFinite,
-            ),
-            (
-                |t| t.yaw_poles[1] = 0.05,
-                "yaw_poles[1] = 0.05 is out of range (-5, 0)",
-                NackReason::UnstablePoles,
-            ),
-            (
-                |t| t.surge_pitch_poles[0] = -6.0,
-                "surge_pitch_poles[0] = -6 is out of range (-5, 0)",
-                NackReason::BadGain,
-            ),
-            (
-                |t| t.k_sigma_pitch = 0.0,
-                "k_sigma_pitch = 0 is out of range (0, 5)",
-                NackReason::BadGain,
-            ),
-            (
-                |t| t.speed_bandwidth_radps = 6.0,
-                "speed_bandwidth_radps = 6 is out of range (0, 5)",
-                NackReason::BadGain,
-            ),
-            (
-                |t| t.pitch_reference_limit_rad = 1.5,
-                "pitch_reference_limit_rad = 1.5 is out of range (0, 1.2]",
-                NackReason::BadGain,
-            ),
-            (
-                |t| t.integral_los_gain = -0.1,
-                "integral_los_gain = -0.1 is out of range [0, 1]",
-                NackReason::BadGain,
-            ),
-        ];
-        for (edit, text, reason) in cases {
-            let mut t = DEFAULT_TUNING;
-            edit(&mut t);
-            let e = validate_tuning(&t, 0.1).unwrap_err();
-            assert_eq!(format!("{e}"), text);
-            assert_eq!(NackReason::from(e), reason, "{text}");
-        }
-    }
-
-    #[test]
-    fn non_finite_wins_over_other_faults() {
-        // The wire reason of a tuning with several faults is the one it always was.
-        let mut t = DEFAULT_TUNING;
-        t.yaw_poles[0] = 1.0;
-        t.integral_los_gain = f32::INFINITY;
-        let e = validate_tuning(&t, 0.1).unwrap_err();
-        assert_eq!(NackReason::from(e), NackReason::NonFinite);
-        assert_eq!(e.parts().0, TuningField::IntegralLosGain);
-    }
-
-    #[test]
-    fn interval_ends() {
-        let i = Interval::open_closed(0.0, 3.0);
-        assert!(!i.contains(0.0) && i.contains(3.0) && i.contains(1e-6));
-        assert!(!i.contains(f32::NAN) && !i.contains(3.0001));
-        assert_eq!(format!("{i}"), "(0, 3]");
-        let c = Interval::closed(-1.5, 2.25);
-        assert!(c.contains(-1.5) && c.contains(2.25));
-        assert_eq!(format!("{c}"), "[-1.5, 2.25]");
-    }
-}
+#[path = "tuning_tests.rs"]
+mod tests;

@@ -120,6 +120,9 @@ impl InProcessLink {
                 .firmware
                 .on_bytes(chunk.get(..n).unwrap_or(&[]), &mut self.to_host);
         }
+        // Between two exchanges, as a board's main loop between frames: one slice of a
+        // pending gain synthesis (deterministic: one per message sent).
+        let _ = self.firmware.background();
     }
 }
 

@@ -3,6 +3,7 @@
 //! period (docs/design.md, Lock-step, as PX4's lock-step does).
 
 mod observer;
+mod sample;
 mod seabed;
 mod uploads;
 
@@ -11,10 +12,8 @@ pub use observer::StepObserver;
 use crate::faults::{FaultLink, FaultStats, SensorFaults};
 use crate::link::session::{Capture, Session, SessionError};
 use crate::link::{InProcessLink, Link};
-use crate::plant::{kinematics::wrap_angle, Plant, State};
-use crate::report::{
-    mode_code, summarize, vertical_mode_code, ActuatorLimits, LinkStep, RunContext, Sample, Summary,
-};
+use crate::plant::{Plant, State};
+use crate::report::{summarize, ActuatorLimits, RunContext, Sample, Summary};
 use crate::scenario::Scenario;
 use crate::scenario_check::tuning_refusal;
 use crate::sensors::{time_ms, SensorModel};
@@ -24,6 +23,7 @@ use firmware::link::FirmwareLink;
 use firmware::model::VehicleParams;
 use firmware::{Autopilot, DEFAULT_TUNING};
 use protocol::{Command, LinkCounters, Mode, Telemetry};
+use sample::{link_step, sample};
 use std::time::Duration;
 
 /// Everything a run produced.
@@ -140,6 +140,30 @@ pub fn run_observed<L: Link>(
     progress: &mut dyn FnMut(f64),
     observer: &mut dyn StepObserver,
 ) -> Result<RunOutput> {
+    run_inner(s, link, opts, progress, observer, None)
+}
+
+/// [`run`], uploading the scenario's tuning again before every `every`-th sensor frame while
+/// the run goes (each must be acked): the same gains, so the run is the plain run's, but the
+/// vehicle synthesises them during the run (`cargo budget`'s upload figure).
+pub fn run_reuploading_tuning<L: Link>(
+    s: &Scenario,
+    link: L,
+    opts: &RunOptions,
+    every: u64,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunOutput> {
+    run_inner(s, link, opts, progress, &mut (), Some(every.max(1)))
+}
+
+fn run_inner<L: Link>(
+    s: &Scenario,
+    link: L,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(f64),
+    observer: &mut dyn StepObserver,
+    reupload_every: Option<u64>,
+) -> Result<RunOutput> {
     let (nominal, truth) = vehicles(s)?;
     let i = &s.initial;
     let initial = State::from_arrays(
@@ -240,6 +264,9 @@ pub fn run_observed<L: Link>(
             }
             next_speed += 1;
         }
+        if reupload_every.is_some_and(|n| k > 0 && k % n == 0) {
+            uploads::tuning_again(&mut session, s)?;
+        }
         session.link_mut().board_time(time_ms(t))?;
         let seq = u32::try_from(k + 1).context("sequence number overflow")?;
         let mut frame = sensors.measure(seq, t, plant.state(), &plant.current_ned());
@@ -320,86 +347,4 @@ pub fn run_observed<L: Link>(
         capture: session.take_capture(),
         last_telemetry: last_tel,
     })
-}
-
-/// The link's counters after a step (`last_tel` is the latest telemetry received).
-fn link_step<L: Link>(
-    session: &mut Session<FaultLink<L>>,
-    last_tel: &Option<Telemetry>,
-    telemetry_received: bool,
-    reply_lost: bool,
-) -> LinkStep {
-    let (bytes_up, bytes_down) = session.byte_counts();
-    let host = session.counters();
-    let (up, down) = session.link_mut().stats();
-    LinkStep {
-        bytes_up,
-        bytes_down,
-        host,
-        vehicle: last_tel.as_ref().map(|t| t.link).unwrap_or_default(),
-        telemetry_received,
-        reply_lost,
-        injected_lost_up: up.dropped + up.outage_lost,
-        injected_lost_down: down.dropped + down.outage_lost,
-        injected_corrupted_up: up.corrupted,
-        injected_corrupted_down: down.corrupted,
-    }
-}
-
-fn sample(
-    t: f64,
-    x: &State,
-    plant: &Plant,
-    cmd: &protocol::ActuatorCommand,
-    tel: Option<&Telemetry>,
-    leg_index: usize,
-    legs: &[Option<TruthLeg>],
-) -> Sample {
-    // Truth path errors on the vehicle's active leg (the firmware's own view is in telemetry).
-    let pos = [x.eta[0], x.eta[1], x.eta[2]];
-    let e = legs
-        .get(leg_index)
-        .copied()
-        .flatten()
-        .map(|l| l.errors(&pos))
-        .unwrap_or_default();
-    let act = plant.actuator_position();
-    let tv = |f: fn(&Telemetry) -> f32| tel.map_or(f64::NAN, |t| f64::from(f(t)));
-    Sample {
-        t_s: t,
-        north_m: x.eta[0],
-        east_m: x.eta[1],
-        down_m: x.eta[2],
-        roll_rad: wrap_angle(x.eta[3]),
-        pitch_rad: x.eta[4],
-        yaw_rad: wrap_angle(x.eta[5]),
-        u_mps: x.nu[0],
-        v_mps: x.nu[1],
-        w_mps: x.nu[2],
-        p_radps: x.nu[3],
-        q_radps: x.nu[4],
-        r_radps: x.nu[5],
-        rpm: act.rpm,
-        thrust_n: plant.thrust_n(),
-        delta_d_rad: act.dive_rudder_rad,
-        delta_s_rad: act.steering_rudder_rad,
-        cross_track_m: e.cross_m,
-        vertical_track_m: e.vertical_m,
-        along_track_m: e.along_m,
-        theta_los_rad: tv(|t| t.los_rad[0]),
-        psi_los_rad: tv(|t| t.los_rad[1]),
-        theta_d_rad: tv(|t| t.reference[0]),
-        psi_d_rad: tv(|t| t.reference[1]),
-        u_d_mps: tv(|t| t.reference[2]),
-        sigma1: tv(|t| t.sliding[0]),
-        sigma2: tv(|t| t.sliding[1]),
-        mode: mode_code(cmd.mode),
-        status: cmd.status,
-        active_leg: u32::try_from(leg_index).unwrap_or(u32::MAX),
-        link: LinkStep::default(),
-        altitude_m: f64::NAN,
-        altitude_measured_m: f64::NAN,
-        seabed_down_m: f64::NAN,
-        vertical_mode: vertical_mode_code(tel.map(|t| t.vertical_mode)),
-    }
 }

@@ -143,3 +143,11 @@ pub(super) fn send_page<L: Link>(
         Err(e) => Err(e.into()),
     }
 }
+
+/// The scenario's tuning uploaded again while the run goes; it must be acked.
+pub(super) fn tuning_again<L: Link>(session: &mut Session<L>, s: &Scenario) -> Result<()> {
+    let tuning = s.tuning();
+    session
+        .require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))
+        .map_err(|e| anyhow!("tuning upload during the run refused: {e}"))
+}

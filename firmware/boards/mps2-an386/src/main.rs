@@ -23,9 +23,13 @@
 //!   interrupt would; a sensor frame is then one `on_bytes` call, which is what is timed.
 //! - **Stack and step cost.** The stack is painted at boot and scanned on Shutdown
 //!   ([`stack`]); each sensor frame's `on_bytes` call is timed on TIMER0 ([`step_cost`]). On
-//!   Shutdown the console gets `stack_peak_bytes=N` and `step_instructions_mean=N
-//!   step_instructions_max=N steps=N`, which `cargo budget` checks against budget.toml (the
-//!   instruction figures hold under QEMU `-icount shift=0` only).
+//!   Shutdown the console gets `stack_peak_bytes=N`, `step_instructions_mean=N
+//!   step_instructions_max=N steps=N` and `upload_steps=N upload_step_instructions_max=N`
+//!   (tracking steps taken while an upload's gains were pending), which `cargo budget` checks
+//!   against budget.toml (the instruction figures hold under QEMU `-icount shift=0` only).
+//! - **Parameter uploads.** While no byte is waiting, the loop runs one slice of a pending
+//!   gain synthesis ([`FirmwareLink::background`]), so an upload in flight never makes a step
+//!   late by more than one slice.
 //! - **defmt** (feature `defmt`, not in the default image): mode changes, failsafe reasons
 //!   and link counters as defmt frames on the semihosting stdout (`events`); the text lines
 //!   move to the semihosting stderr, so host-sim's pty link still sees its ready line.
@@ -138,20 +142,30 @@ fn main() -> ! {
 
     let mut rx = [0u8; RX_CHUNK];
     let mut rx_len = 0usize;
-    // Sensor steps that ended in Tracking (the full control path), and the others.
+    // Sensor steps that ended in Tracking (the full control path), and the others; tracking
+    // steps that began with an upload's gains pending (swap included) are kept apart, for
+    // `cargo budget`'s upload figure.
     let mut tracking = StepStats::default();
     let mut other = StepStats::default();
+    let mut upload = StepStats::default();
     let mut encode_errors = 0u32;
     let mut shutdown_at: Option<u32> = None;
     loop {
         let now = now_ms();
-        if let Some(b) = uart.try_read_byte() {
+        let byte = uart.try_read_byte();
+        if byte.is_none() {
+            // Between frames: one slice of a pending gain synthesis (no step is delayed by
+            // more than one slice; docs/design.md, Parameter uploads).
+            let _ = link.background();
+        }
+        if let Some(b) = byte {
             if let Some(slot) = rx.get_mut(rx_len) {
                 *slot = b;
                 rx_len += 1;
             }
             if b == DELIMITER || rx_len >= RX_CHUNK {
                 let steps = link.steps();
+                let pending = link.autopilot.gains_pending();
                 let t0 = clock.now();
                 // The UART's error type is Infallible: only a frame-encoding error (a protocol
                 // sizing bug that drops one reply) can come back, and it is counted.
@@ -163,7 +177,11 @@ fn main() -> ! {
                 }
                 if link.steps() != steps {
                     if link.autopilot.mode() == Mode::Tracking {
-                        tracking.record(ticks);
+                        if pending {
+                            upload.record(ticks);
+                        } else {
+                            tracking.record(ticks);
+                        }
                     } else {
                         other.record(ticks);
                     }
@@ -223,6 +241,12 @@ fn main() -> ! {
                     .num(other.mean_instructions())
                     .str(" other_step_instructions_max=")
                     .num(other.max_instructions())
+                    .print();
+                Line::new()
+                    .str(step_cost::UPLOAD_PREFIX)
+                    .num(upload.steps)
+                    .str(" upload_step_instructions_max=")
+                    .num(upload.max_instructions())
                     .print();
                 debug::exit(debug::EXIT_SUCCESS);
             }

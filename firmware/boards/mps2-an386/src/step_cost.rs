@@ -49,6 +49,9 @@ pub const CALIBRATION_PREFIX: &str = "step_cost_calibration: instructions=";
 /// Prefix of the Shutdown console line `step_instructions_mean=N step_instructions_max=N
 /// steps=N` (sensor steps that ended in Tracking).
 pub const MEAN_PREFIX: &str = "step_instructions_mean=";
+/// Prefix of the Shutdown console line `upload_steps=N upload_step_instructions_max=N`
+/// (tracking steps that began with an upload's gains pending).
+pub const UPLOAD_PREFIX: &str = "upload_steps=";
 
 /// TIMER0, running free (module docs).
 pub struct StepClock {

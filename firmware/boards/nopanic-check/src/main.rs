@@ -14,8 +14,8 @@
 //! Checked: [`Autopilot::new`] (vehicle and tuning validation, gain synthesis),
 //! [`Autopilot::handle`] for any message (sensor frames, mission uploads and pages, parameter
 //! uploads with their synthesis, commands, heartbeats), [`Autopilot::step`],
-//! [`Autopilot::board_tick`], the whole link ([`FirmwareLink::on_bytes`] and
-//! [`FirmwareLink::tick`]), the sensor path on the wire (the decoder for any byte stream,
+//! [`Autopilot::board_tick`], the whole link ([`FirmwareLink::on_bytes`],
+//! [`FirmwareLink::tick`] and [`FirmwareLink::background`], one slice of a pending synthesis), the sensor path on the wire (the decoder for any byte stream,
 //! `step`, the encoder, a byte sink), and framing any vehicle-to-host message. Synthesis can be
 //! checked because it uses no nalgebra decomposition: `firmware::gains::linalg::solve` is a
 //! fixed-size elimination with checked pivots.
@@ -183,6 +183,12 @@ pub fn check_on_bytes(
     link.on_bytes(bytes, out)
 }
 
+/// Checked: one slice of a pending gain synthesis (run between steps by a board's loop).
+#[no_mangle]
+pub fn check_synthesis_slice(link: &mut FirmwareLink) -> firmware::autopilot::GainsProgress {
+    link.background()
+}
+
 /// Checked: start-up, with gain synthesis.
 #[no_mangle]
 pub fn check_new(
@@ -211,6 +217,7 @@ fn main() -> ! {
     black_box(check_handle as fn(_, _) -> _);
     black_box(check_on_bytes as fn(_, _, _) -> _);
     black_box(check_new as fn(_, _, _) -> _);
+    black_box(check_synthesis_slice as fn(_) -> _);
     #[cfg(feature = "deliberate-panic")]
     black_box(check_deliberate_panic as fn(_) -> _);
     loop {

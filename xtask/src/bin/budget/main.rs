@@ -5,27 +5,33 @@
 //! 1. Builds the board image (`cargo build --release --locked` of the board crate; the ELF
 //!    path comes from cargo's JSON messages, so `CARGO_TARGET_DIR` is honoured), or takes
 //!    `--firmware ELF`.
-//! 2. Reads text, data and bss from the ELF's section headers with llvm-size's Berkeley rules
-//!    ([`berkeley_sizes`]): text = allocated sections that are executable or read-only
-//!    (`.vector_table`, `.text`, `.rodata`), data = other allocated sections with contents,
-//!    bss = allocated writable `NOBITS` sections (`.bss`, `.uninit`).
+//! 2. Reads text, data and bss from the ELF's section headers (the `object` crate) with
+//!    llvm-size's Berkeley rules ([`sizes`]): text = allocated sections that are executable or
+//!    read-only (`.vector_table`, `.text`, `.rodata`), data = other allocated sections with
+//!    contents, bss = allocated writable `NOBITS` sections (`.bss`, `.uninit`).
 //! 3. Flies the case study against the image over the pty link with QEMU in instruction
-//!    counting mode ([`ICOUNT`]): 1 ns of virtual time per guest instruction, so the board's
+//!    counting mode ([`ICOUNT`]), uploading its tuning again every `--upload-every` (150)
+//!    frames: the same gains, so the same run, but each upload is synthesised on the board
+//!    between steps while it tracks: 1 ns of virtual time per guest instruction, so the board's
 //!    25 MHz TIMER0 ticks once per 40 instructions (`firmware/boards/mps2-an386/src/step_cost.rs`).
 //!    The board's boot calibration line must show that, or the run is refused.
-//! 4. Parses the board's Shutdown lines: `stack_peak_bytes=N` and `step_instructions_mean=N
-//!    step_instructions_max=N steps=N` (sensor steps that ended in Tracking).
+//! 4. Parses the board's Shutdown lines: `stack_peak_bytes=N`, `step_instructions_mean=N
+//!    step_instructions_max=N steps=N` (sensor steps that ended in Tracking, no upload
+//!    pending) and `upload_steps=N upload_step_instructions_max=N` (tracking steps that began
+//!    with an upload's gains pending, the swap included).
 //!
 //! `step_instructions` is the **max** over the tracking steps (each to +-40 instructions): a
-//! loop deadline is met by the worst step, not the average; the mean is printed too. Prints
-//! a report, then as its last line `step_instructions=N text_bytes=N data_bytes=N
-//! bss_bytes=N stack_peak_bytes=N`; exits with status 1 if a figure exceeds its `budget_*`.
+//! loop deadline is met by the worst step, not the average; the mean is printed too.
+//! `upload_step_instructions` is the max over the upload steps, gated by its budget and at
+//! most [`UPLOAD_RATIO_MAX`] times `step_instructions`. Prints a report, then as its last line
+//! `step_instructions=N upload_step_instructions=N text_bytes=N data_bytes=N bss_bytes=N
+//! stack_peak_bytes=N`; exits with status 1 if a figure exceeds its `budget_*`.
 //! The `goal_*` figures are reported as met or not, never gated.
 
 use anyhow::{ensure, Context, Result};
 use clap::Parser;
 use host_sim::link::pty::{PtyLink, PtyOptions};
-use host_sim::runner::{run, RunOptions};
+use host_sim::runner::{run_reuploading_tuning, RunOptions};
 use host_sim::scenario::Scenario;
 use std::collections::BTreeMap;
 use std::ffi::OsString;
@@ -48,6 +54,9 @@ const CALIBRATION_PREFIX: &str = "step_cost_calibration:";
 const STEP_PREFIX: &str = "step_instructions_mean=";
 const OTHER_PREFIX: &str = "other_steps=";
 const STACK_PREFIX: &str = "stack_peak_bytes=";
+const UPLOAD_PREFIX: &str = "upload_steps=";
+/// Largest allowed upload step cost as a multiple of the normal maximum.
+const UPLOAD_RATIO_MAX: f64 = 1.1;
 
 #[derive(Parser)]
 #[command(about = "Board image step cost, sizes and stack peak against budget.toml")]
@@ -65,64 +74,14 @@ struct Cli {
     /// case study).
     #[arg(long)]
     scenario: Option<PathBuf>,
+    /// Upload the scenario's tuning again before every N-th sensor frame (the upload figure).
+    #[arg(long, default_value_t = 150, value_parser = clap::value_parser!(u64).range(1..))]
+    upload_every: u64,
 }
 
-/// Berkeley section sizes, bytes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-struct Sizes {
-    text: u64,
-    data: u64,
-    bss: u64,
-}
+mod sizes;
 
-const SHT_NOBITS: u32 = 8;
-const SHF_WRITE: u32 = 1;
-const SHF_ALLOC: u32 = 2;
-const SHF_EXECINSTR: u32 = 4;
-
-fn le_u16(b: &[u8], at: usize) -> Result<u16> {
-    let s = b.get(at..at + 2).context("ELF truncated")?;
-    Ok(u16::from_le_bytes([s[0], s[1]]))
-}
-
-fn le_u32(b: &[u8], at: usize) -> Result<u32> {
-    let s = b.get(at..at + 4).context("ELF truncated")?;
-    Ok(u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
-}
-
-/// text/data/bss of a little-endian ELF32 image, as `llvm-size` (Berkeley format) counts
-/// them (module docs).
-fn berkeley_sizes(elf: &[u8]) -> Result<Sizes> {
-    ensure!(elf.starts_with(b"\x7fELF"), "not an ELF file");
-    ensure!(
-        elf.get(4..6) == Some(&[1, 1]),
-        "not a little-endian 32-bit ELF (class/data {:?})",
-        elf.get(4..6)
-    );
-    let shoff = le_u32(elf, 0x20)? as usize;
-    let shentsize = usize::from(le_u16(elf, 0x2e)?);
-    let shnum = usize::from(le_u16(elf, 0x30)?);
-    ensure!(shentsize >= 40, "section header size {shentsize} < 40");
-    let mut sizes = Sizes::default();
-    for i in 0..shnum {
-        let h = shoff + i * shentsize;
-        let (kind, flags, size) = (
-            le_u32(elf, h + 4)?,
-            le_u32(elf, h + 8)?,
-            le_u32(elf, h + 20)?,
-        );
-        let alloc = flags & SHF_ALLOC != 0;
-        let write = flags & SHF_WRITE != 0;
-        if alloc && (flags & SHF_EXECINSTR != 0 || !write) {
-            sizes.text += u64::from(size);
-        } else if alloc && kind != SHT_NOBITS {
-            sizes.data += u64::from(size);
-        } else if flags & (SHF_ALLOC | SHF_WRITE) != 0 && kind == SHT_NOBITS {
-            sizes.bss += u64::from(size);
-        }
-    }
-    Ok(sizes)
-}
+use sizes::berkeley_sizes;
 
 /// `key=N` pairs of a console line (tokens split on white space; others ignored).
 fn fields(line: &str) -> BTreeMap<&str, u64> {
@@ -161,6 +120,8 @@ struct BoardFigures {
     steps: u64,
     other_steps: u64,
     other_max: u64,
+    upload_steps: u64,
+    upload_max: u64,
     stack_peak: u64,
 }
 
@@ -171,6 +132,7 @@ fn board_figures(console: &str) -> Result<BoardFigures> {
     let step = line_with(console, STEP_PREFIX).with_context(|| missing(STEP_PREFIX))?;
     let other = line_with(console, OTHER_PREFIX).with_context(|| missing(OTHER_PREFIX))?;
     let stack = line_with(console, STACK_PREFIX).with_context(|| missing(STACK_PREFIX))?;
+    let upload = line_with(console, UPLOAD_PREFIX).with_context(|| missing(UPLOAD_PREFIX))?;
     ensure!(
         stack[STACK_PREFIX.len()..]
             .chars()
@@ -185,6 +147,8 @@ fn board_figures(console: &str) -> Result<BoardFigures> {
         steps: field(step, "steps")?,
         other_steps: field(other, "other_steps")?,
         other_max: field(other, "other_step_instructions_max")?,
+        upload_steps: field(upload, "upload_steps")?,
+        upload_max: field(upload, "upload_step_instructions_max")?,
         stack_peak: field(stack, "stack_peak_bytes")?,
     })
 }
@@ -269,7 +233,7 @@ fn main() -> Result<()> {
     let cli = Cli::parse();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
-        .context("host-sim has no parent directory")?
+        .context("xtask has no parent directory")?
         .to_path_buf();
     let budget_path = cli.budget.unwrap_or_else(|| root.join(BUDGET_FILE));
     let budget = read_budget(&budget_path)?;
@@ -303,8 +267,14 @@ fn main() -> Result<()> {
     let started = Instant::now();
     let link = PtyLink::spawn_with(&elf, &opts)?;
     let console = link.console_handle();
-    run(&scenario, link, &RunOptions::default(), &mut |_| {})
-        .context("case study over the pty (QEMU -icount)")?;
+    run_reuploading_tuning(
+        &scenario,
+        link,
+        &RunOptions::default(),
+        cli.upload_every,
+        &mut |_| {},
+    )
+    .context("case study over the pty (QEMU -icount)")?;
     eprintln!(
         "budget: case study done after {:.1} s",
         started.elapsed().as_secs_f64()
@@ -321,6 +291,12 @@ fn main() -> Result<()> {
         b.calibration_ticks
     );
     ensure!(b.steps > 0, "the board recorded no tracking steps");
+    ensure!(
+        b.upload_steps > 0,
+        "the board recorded no tracking step with an upload's gains pending (uploads every {} \
+         frames)",
+        cli.upload_every
+    );
 
     println!("budget: {} ({wall_s:.1} s wall)", elf.display());
     println!(
@@ -376,6 +352,23 @@ fn main() -> Result<()> {
         Some(key("goal_stack_peak_bytes")?),
         "",
     );
+    let ratio = b.upload_max as f64 / b.step_max.max(1) as f64;
+    let upload_note = format!(
+        "  ({} steps with an upload's gains pending, tuning re-uploaded every {} frames; \
+         {ratio:.3} x the normal max, at most {UPLOAD_RATIO_MAX})",
+        b.upload_steps, cli.upload_every
+    );
+    ok &= check(
+        "upload_step_instr",
+        b.upload_max,
+        key("budget_upload_step_instructions")?,
+        None,
+        &upload_note,
+    );
+    if ratio > UPLOAD_RATIO_MAX {
+        println!("  upload steps cost {ratio:.3} x the normal max: OVER {UPLOAD_RATIO_MAX}");
+        ok = false;
+    }
     if !ok {
         println!(
             "budget: over budget ({}): raise a budget only on purpose",
@@ -383,8 +376,9 @@ fn main() -> Result<()> {
         );
     }
     println!(
-        "step_instructions={} text_bytes={} data_bytes={} bss_bytes={} stack_peak_bytes={}",
-        b.step_max, sizes.text, sizes.data, sizes.bss, b.stack_peak
+        "step_instructions={} upload_step_instructions={} text_bytes={} data_bytes={} \
+         bss_bytes={} stack_peak_bytes={}",
+        b.step_max, b.upload_max, sizes.text, sizes.data, sizes.bss, b.stack_peak
     );
     if !ok {
         std::process::exit(1);
@@ -396,48 +390,6 @@ fn main() -> Result<()> {
 mod tests {
     use super::*;
 
-    /// A minimal ELF32 header and section table: (type, flags, size) per section.
-    fn elf(sections: &[(u32, u32, u32)]) -> Vec<u8> {
-        let shoff = 52usize;
-        let mut b = vec![0u8; shoff + 40 * sections.len()];
-        b[..6].copy_from_slice(b"\x7fELF\x01\x01");
-        b[0x20..0x24].copy_from_slice(&(shoff as u32).to_le_bytes());
-        b[0x2e..0x30].copy_from_slice(&40u16.to_le_bytes());
-        b[0x30..0x32].copy_from_slice(&(sections.len() as u16).to_le_bytes());
-        for (i, &(kind, flags, size)) in sections.iter().enumerate() {
-            let h = shoff + 40 * i;
-            b[h + 4..h + 8].copy_from_slice(&kind.to_le_bytes());
-            b[h + 8..h + 12].copy_from_slice(&flags.to_le_bytes());
-            b[h + 20..h + 24].copy_from_slice(&size.to_le_bytes());
-        }
-        b
-    }
-
-    #[test]
-    fn berkeley_sizes_follow_llvm_size() {
-        const PROGBITS: u32 = 1;
-        let image = elf(&[
-            (0, 0, 0),                                   // null section
-            (PROGBITS, SHF_ALLOC, 0x400),                // .vector_table
-            (PROGBITS, SHF_ALLOC | SHF_EXECINSTR, 1000), // .text
-            (PROGBITS, SHF_ALLOC, 200),                  // .rodata
-            (PROGBITS, SHF_ALLOC | SHF_WRITE, 12),       // .data
-            (SHT_NOBITS, SHF_ALLOC | SHF_WRITE, 8),      // .bss
-            (SHT_NOBITS, SHF_ALLOC | SHF_WRITE, 4),      // .uninit
-            (PROGBITS, 0, 5000),                         // .debug_info: not counted
-        ]);
-        assert_eq!(
-            berkeley_sizes(&image).unwrap(),
-            Sizes {
-                text: 0x400 + 1000 + 200,
-                data: 12,
-                bss: 12
-            }
-        );
-        assert!(berkeley_sizes(b"not an elf").is_err());
-        assert!(berkeley_sizes(&image[..60]).is_err(), "truncated table");
-    }
-
     #[test]
     fn board_figures_parse_the_console() {
         let console = "mps2-an386: step_cost_calibration: junk\n\
@@ -446,7 +398,8 @@ mod tests {
             mps2-an386: shutdown at 9 ms; frames ok 5\n\
             stack_peak_bytes=16512\n\
             step_instructions_mean=2100 step_instructions_max=2400 steps=1400\n\
-            other_steps=100 other_step_instructions_mean=900 other_step_instructions_max=1000\n";
+            other_steps=100 other_step_instructions_mean=900 other_step_instructions_max=1000\n\
+            upload_steps=12 upload_step_instructions_max=2440\n";
         assert_eq!(
             board_figures(console).unwrap(),
             BoardFigures {
@@ -457,6 +410,8 @@ mod tests {
                 steps: 1400,
                 other_steps: 100,
                 other_max: 1000,
+                upload_steps: 12,
+                upload_max: 2440,
                 stack_peak: 16512,
             }
         );
