@@ -16,9 +16,28 @@ pub struct AutopilotConfig {
     pub stale_timeout_ms: u32,
     /// Consecutive rejected frames tolerated (output held) before failsafe; default 3.
     pub invalid_grace_frames: u8,
-    /// Consecutive good frames after a stale/invalid failsafe before tracking resumes with a
-    /// clean controller state; default 10 (1 s).
+    /// Consecutive good frames after a stale/invalid failsafe before tracking resumes;
+    /// default 10 (1 s).
     pub recovery_frames: u8,
+    /// Longest stale/invalid failsafe (frame time from the last good frame before it to the
+    /// frame that ends it) after which tracking resumes warm, with the controller and
+    /// guidance memory kept, ms; default 10 000. Longer, and it resumes cold (cleared, as
+    /// on Start). With the propeller stopped the HUGIN approximation coasts from 1.16 to
+    /// 0.97 m/s in 10 s (measured on the realistic plant), so within 10 s the speed integral
+    /// and the current estimate still describe the vehicle.
+    pub warm_resume_max_ms: u32,
+    /// Largest |attitude - held reference| (pitch, and wrapped yaw) at which a warm resume
+    /// keeps the held pitch and yaw references, rad; default 0.26 (15 deg). Farther, the
+    /// vehicle has moved too far from the held state and the resume is cold.
+    pub warm_resume_max_angle_rad: f32,
+    /// Recoveries from a stale/invalid failsafe the bank holds (full at Start); a failsafe
+    /// entered with none banked is final (needs Arm and Start); default 5. Range [1, 255].
+    pub recovery_budget: u8,
+    /// Tracking time (frame time) that earns back one recovery, ms; default 5 000. A link
+    /// that keeps the vehicle tracking for less than this between failsafes ends in one
+    /// failsafe after at most `recovery_budget + T / recovery_credit_ms` recoveries in T ms.
+    /// 0: no limit.
+    pub recovery_credit_ms: u32,
     /// Operating envelope: maximum depth, m; default 1000 (HUGIN 1000 rating).
     pub max_depth_m: f32,
     /// Operating envelope: maximum |pitch|, rad; default 1.2 (69 deg).
@@ -72,6 +91,10 @@ impl Default for AutopilotConfig {
             stale_timeout_ms: 500,
             invalid_grace_frames: 3,
             recovery_frames: 10,
+            warm_resume_max_ms: 10_000,
+            warm_resume_max_angle_rad: 0.26,
+            recovery_budget: 5,
+            recovery_credit_ms: 5_000,
             max_depth_m: 1000.0,
             max_pitch_rad: 1.2,
             min_authority_speed_mps: 0.3,

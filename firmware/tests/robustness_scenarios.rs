@@ -1,6 +1,7 @@
-//! Failsafes and robustness of the loop (docs/design.md, Modes and failsafes): staleness in frame
-//! time and board time with clean recovery, the invalid-sensor grace, out-of-order frames, the
-//! operating envelope, rudder slew and the water track. The property tests are in
+//! Failsafes and robustness of the loop (docs/design.md, Modes and failsafes): staleness measured
+//! from Start, out-of-order frames, the operating envelope, rudder slew and the water track (the
+//! stale and invalid-sensor failsafes and their recovery: robustness_recovery.rs). The property
+//! tests are in
 //! robustness_step_proptest.rs (`step()` for any input sequence) and robustness_link_proptest.rs
 //! (`FirmwareLink::on_bytes` for any byte stream).
 // Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
@@ -23,43 +24,6 @@ use protocol::{
 
 // ---------------------------------------------------------------- staleness
 
-#[test]
-fn frame_time_gap_beyond_the_timeout_is_stale_and_recovers_clean() {
-    let c = cfg();
-    let mut ap = tracking();
-    let _ = run(&mut ap, (1..=40).map(cruise));
-    // A gap of exactly the timeout is still fresh.
-    let at_limit = SensorFrame {
-        time_ms: cruise(40).time_ms + c.stale_timeout_ms,
-        ..cruise(41)
-    };
-    let (cmd, _) = step(&mut ap, &at_limit);
-    assert_eq!(cmd.mode, Mode::Tracking);
-    // One millisecond more is stale: failsafe on that very frame, neutral output.
-    let stale = SensorFrame {
-        time_ms: at_limit.time_ms + c.stale_timeout_ms + 1,
-        ..cruise(42)
-    };
-    // Frames 43.. follow `stale` at 100 ms.
-    let shift = stale.time_ms - cruise(42).time_ms;
-    let (cmd, tel) = step(&mut ap, &stale);
-    assert_eq!(ap.mode(), Mode::Failsafe);
-    assert_eq!(ap.failsafe_reason(), FailsafeReason::StaleSensor);
-    assert_eq!(tel.failsafe_reason, FailsafeReason::StaleSensor);
-    assert!(is_neutral(&cmd) && cmd.mode == Mode::Failsafe, "{cmd:?}");
-
-    // recovery_frames - 1 good frames: still failsafe, neutral.
-    let n = u32::from(c.recovery_frames);
-    for cmd in run(&mut ap, shifted(43..=41 + n, shift)) {
-        assert!(is_neutral(&cmd) && cmd.mode == Mode::Failsafe, "{cmd:?}");
-    }
-    // The recovery_frames-th good frame resumes tracking, from a clean controller state:
-    // from here on the trace equals that of a fresh autopilot given the same frames.
-    let resumed = trace(&mut ap, shifted(42 + n..=42 + n + 30, shift));
-    assert_eq!(resumed[0].0.mode, Mode::Tracking);
-    assert_eq!(ap.failsafe_reason(), FailsafeReason::None);
-    assert_eq!(resumed, fresh_trace(shifted(42 + n..=42 + n + 30, shift)));
-}
 
 /// Frame-time staleness is measured from Start, as board time is: frames while armed, then a
 /// pause longer than the timeout (the operator takes a while), then Start: no failsafe.
@@ -87,129 +51,10 @@ fn pause_before_start_is_not_stale() {
     assert_eq!(ap.failsafe_reason(), FailsafeReason::StaleSensor);
 }
 
-#[test]
-fn board_time_watchdog_fires_without_frames_and_recovers_clean() {
-    let c = cfg();
-    let mut ap = autopilot();
-    // Not armed / not tracking: the watchdog stays quiet however long the silence.
-    assert_eq!(ap.board_tick(1_000_000), None);
-    // The board timer keeps ticking; Start takes the latest tick as its reference.
-    let board0 = 2_000_000u32;
-    assert_eq!(ap.board_tick(board0), None);
-    start_tracking(&mut ap);
-    for k in 1..=30 {
-        assert_eq!(ap.board_tick(board0 + k * 100), None);
-        let (cmd, _) = step(&mut ap, &cruise(k));
-        assert_eq!(cmd.mode, Mode::Tracking);
-    }
-    // Frames stop. The last frame arrived at board time board0 + 3000.
-    let last = board0 + 3000;
-    assert_eq!(ap.board_tick(last + 250), None);
-    assert_eq!(ap.board_tick(last + c.stale_timeout_ms), None);
-    assert_eq!(ap.mode(), Mode::Tracking);
-    let fired = ap
-        .board_tick(last + c.stale_timeout_ms + 1)
-        .expect("watchdog fires");
-    assert!(
-        is_neutral(&fired) && fired.mode == Mode::Failsafe,
-        "{fired:?}"
-    );
-    assert_eq!(ap.mode(), Mode::Failsafe);
-    assert_eq!(ap.failsafe_reason(), FailsafeReason::StaleSensor);
-    assert_eq!(ap.telemetry().mode, Mode::Failsafe);
-    assert_eq!(ap.board_tick(last + 2000), None, "fires once");
-
-    // Frames resume 2 s later: recovery_frames - 1 neutral, then tracking from clean state.
-    let n = u32::from(c.recovery_frames);
-    let shift = 2000;
-    for k in 31..30 + n {
-        assert_eq!(ap.board_tick(board0 + k * 100 + shift), None);
-        let (cmd, _) = step(&mut ap, &shifted(k..=k, shift).next().expect("frame"));
-        assert!(is_neutral(&cmd) && cmd.mode == Mode::Failsafe, "{cmd:?}");
-    }
-    let mut resumed = Vec::new();
-    for f in shifted(30 + n..=60 + n, shift) {
-        assert_eq!(ap.board_tick(board0 + f.time_ms), None);
-        resumed.extend(trace(&mut ap, [f]));
-    }
-    assert_eq!(resumed[0].0.mode, Mode::Tracking);
-    assert_eq!(resumed, fresh_trace(shifted(30 + n..=60 + n, shift)));
-
-    // Frames keep the watchdog quiet, and after the recovery it guards again.
-    let last = board0 + (60 + n) * 100 + shift;
-    assert_eq!(ap.mode(), Mode::Tracking);
-    assert_eq!(ap.board_tick(last + c.stale_timeout_ms), None);
-    assert!(ap.board_tick(last + c.stale_timeout_ms + 1).is_some());
-}
 
 // ---------------------------------------------------------------- invalid input
 
-/// Ways a frame is invalid: non-finite, out of range, flagged invalid.
-fn spoil(f: SensorFrame, how: usize) -> SensorFrame {
-    let mut f = f;
-    match how % 6 {
-        0 => f.position_ned_m[1] = f32::NAN,
-        1 => f.velocity_body_mps[0] = f32::INFINITY,
-        2 => f.rates_body_radps[2] = 50.0,
-        3 => f.attitude_rad[1] = 1.6,
-        4 => f.valid = valid::ALL & !valid::ATTITUDE,
-        _ => f.position_ned_m[0] = 3.0e6,
-    }
-    f
-}
 
-#[test]
-fn invalid_sensor_grace_holds_the_last_command_then_failsafes() {
-    let c = cfg();
-    let grace = u32::from(c.invalid_grace_frames);
-    let mut ap = tracking();
-    let good = run(&mut ap, (1..=40).map(cruise));
-    let held = *good.last().expect("commands");
-    assert!(held.rpm > 1.0 && !is_neutral(&held), "{held:?}");
-
-    // `grace` rejected frames: the last command is held, flagged, still tracking.
-    let mut k = 41;
-    for i in 0..grace {
-        let (cmd, tel) = step(&mut ap, &spoil(cruise(k), i as usize));
-        assert_eq!(outputs(&cmd), outputs(&held), "held output");
-        assert_ne!(cmd.status & status::INPUT_REJECTED, 0);
-        assert_eq!((cmd.seq, cmd.mode), (k, Mode::Tracking));
-        assert_eq!(tel.rejected_frames, i + 1);
-        k += 1;
-    }
-    // A good frame resets the count: another `grace` bad frames are tolerated.
-    let (cmd, _) = step(&mut ap, &cruise(k));
-    assert_eq!(cmd.status & status::INPUT_REJECTED, 0);
-    assert_eq!(cmd.mode, Mode::Tracking);
-    let held = cmd;
-    k += 1;
-    for i in 0..grace {
-        let (cmd, _) = step(&mut ap, &spoil(cruise(k), (i + 3) as usize));
-        assert_eq!(outputs(&cmd), outputs(&held));
-        assert_eq!(cmd.mode, Mode::Tracking);
-        k += 1;
-    }
-    // One more: failsafe, neutral.
-    let (cmd, tel) = step(&mut ap, &spoil(cruise(k), 0));
-    assert_eq!(ap.mode(), Mode::Failsafe);
-    assert_eq!(ap.failsafe_reason(), FailsafeReason::InvalidSensor);
-    assert!(is_neutral(&cmd) && cmd.mode == Mode::Failsafe, "{cmd:?}");
-    assert_ne!(cmd.status & status::INPUT_REJECTED, 0);
-    assert_eq!(tel.rejected_frames, 2 * grace + 1);
-    k += 1;
-    // Bad frames in failsafe stay neutral; good ones recover after recovery_frames.
-    let (cmd, _) = step(&mut ap, &spoil(cruise(k), 1));
-    assert!(is_neutral(&cmd));
-    k += 1;
-    let n = u32::from(c.recovery_frames);
-    for cmd in run(&mut ap, (k..k + n - 1).map(cruise)) {
-        assert!(is_neutral(&cmd) && cmd.mode == Mode::Failsafe, "{cmd:?}");
-    }
-    k += n - 1;
-    let resumed = trace(&mut ap, (k..=k + 30).map(cruise));
-    assert_eq!(resumed[0].0.mode, Mode::Tracking);
-    assert_eq!(resumed, fresh_trace((k..=k + 30).map(cruise)));
-}
 
 #[test]
 fn out_of_order_frames_are_rejected_and_do_not_move_the_clock() {

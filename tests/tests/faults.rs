@@ -268,7 +268,8 @@ fn outage_of_2_s_enters_failsafe_then_recovers_and_converges() {
         (60_000..=60_500).contains(&first_fs),
         "failsafe at {first_fs} ms"
     );
-    // It stays in failsafe until recovery_frames (10) good frames after the outage.
+    // It stays in failsafe until recovery_frames (10) good frames after the outage, then
+    // resumes warm (the failsafe lasted 2.9 s).
     let back = log
         .iter()
         .find(|(t, m)| *t > first_fs && *m == Mode::Tracking)
@@ -314,10 +315,11 @@ fn outage_of_2_s_enters_failsafe_then_recovers_and_converges() {
         .expect("one-leg run: whole-run figures");
     println!("y {y:?}\nz {z:?}");
     assert!(y.final_abs_m < 0.05 && z.final_abs_m < 0.05, "{y:?} {z:?}");
-    // The outage hits mid-approach; measured y < 0.5 m from 93.3 s (78.4 s without it),
-    // overshoot 1.32 m; z from 101.6 s (101.4 s); u stays above 1.22 m/s.
-    assert!(y.time_below_0_5m_s.is_some_and(|t| t <= 100.0), "{y:?}");
-    assert!(y.overshoot_m < 1.5, "{y:?}");
+    // The outage hits mid-approach; the recovery is warm (docs/design.md, Riding through a
+    // bad link): measured y < 0.5 m from 89.6 s (78.4 s without the outage; 93.3 s with a
+    // cold restart), overshoot 0.69 m (1.32 m cold); z from 101.4 s (101.4 s).
+    assert!(y.time_below_0_5m_s.is_some_and(|t| t <= 92.0), "{y:?}");
+    assert!(y.overshoot_m < 0.8, "{y:?}");
     assert!(z.time_below_0_5m_s.is_some_and(|t| t <= 110.0), "{z:?}");
     let u_min = out
         .samples

@@ -57,7 +57,7 @@ pub use crate::gains::tuning::validate_tuning;
 
 pub use tuning::GainsProgress;
 
-/// Guidance memory cleared with the controller's (on arm and on recovery).
+/// Guidance memory cleared with the controller's (on arm and on a cold recovery).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct GuidanceState {
     ilos: IntegralLos3d,
@@ -181,6 +181,12 @@ impl Autopilot {
     /// The vehicle parameters the control model was built from.
     pub fn params(&self) -> &VehicleParams {
         &self.params
+    }
+
+    /// The recovery bookkeeping of the stale/invalid-sensor failsafes since Start
+    /// ([`supervisor::recovery`]).
+    pub fn recovery(&self) -> &supervisor::Recovery {
+        self.supervisor.recovery()
     }
 
     /// The tuning last accepted: in force, or with its gains still being synthesised

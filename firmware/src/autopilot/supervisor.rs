@@ -3,8 +3,8 @@
 //!
 //! Modes (docs/design.md, Modes and failsafes): `Idle -> Armed -> Tracking -> Complete`,
 //! `Failsafe` from any mode. A stale or invalid-sensor failsafe recovers by itself after
-//! `recovery_frames` good frames, with a clean controller state; an abort or an envelope
-//! violation needs a new Arm.
+//! `recovery_frames` good frames, warm or cold and within a budget ([`recovery`]); an abort
+//! or an envelope violation needs a new Arm.
 
 use crate::config::AutopilotConfig;
 use crate::math::clamp;
@@ -13,8 +13,12 @@ use protocol::{
     Command, FailsafeAction, FailsafeReason, Mode, NackReason, OperationalLimits, SensorFrame,
 };
 
+pub use recovery::{Recovery, Resume};
+
 #[path = "frame_check.rs"]
 mod frame_check;
+#[path = "recovery.rs"]
+pub mod recovery;
 
 /// What the loop does with a sensor frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,12 +76,12 @@ pub struct Supervisor {
     last_board_ms: u32,
     last_frame_board_ms: u32,
     rejected_in_row: u8,
-    good_in_row: u8,
     rejected_total: u32,
     speed_override_mps: f32,
     schema_ok: bool,
     shutdown: bool,
-    reset_loop: bool,
+    resume: Option<Resume>,
+    recovery: Recovery,
     envelope: OperationalLimits,
     surface_heading_rad: f32,
 }
@@ -94,12 +98,12 @@ impl Supervisor {
             last_board_ms: 0,
             last_frame_board_ms: 0,
             rejected_in_row: 0,
-            good_in_row: 0,
             rejected_total: 0,
             speed_override_mps: 0.0,
             schema_ok: false,
             shutdown: false,
-            reset_loop: false,
+            resume: None,
+            recovery: Recovery::new(&cfg),
             envelope: crate::limits::default_limits(&cfg),
             surface_heading_rad: 0.0,
         }
@@ -188,9 +192,14 @@ impl Supervisor {
         self.schema_ok = ok;
     }
 
-    /// True once after the loop state must be cleared (recovery from a failsafe).
-    pub fn take_reset(&mut self) -> bool {
-        core::mem::take(&mut self.reset_loop)
+    /// Once, on the frame that ended a recoverable failsafe: how tracking resumes.
+    pub fn take_resume(&mut self) -> Option<Resume> {
+        self.resume.take()
+    }
+
+    /// The recovery bookkeeping (bank, count, whether the failsafe in force is final).
+    pub fn recovery(&self) -> &Recovery {
+        &self.recovery
     }
 
     /// Enters failsafe for `reason` (the first reason stays).
@@ -198,7 +207,7 @@ impl Supervisor {
         if self.mode != Mode::Failsafe {
             self.mode = Mode::Failsafe;
             self.reason = reason;
-            self.good_in_row = 0;
+            self.recovery.entered(self.last_time_ms);
         }
     }
 
@@ -265,6 +274,8 @@ impl Supervisor {
                 self.last_seq = None;
                 self.last_time_ms = None;
                 self.rejected_in_row = 0;
+                self.recovery.start();
+                self.resume = None;
                 Ok(Transition::Started)
             }
             Command::Abort => {
@@ -306,7 +317,7 @@ impl Supervisor {
     fn rejected(&mut self, _why: Rejection) -> Verdict {
         self.rejected_total = self.rejected_total.saturating_add(1);
         self.rejected_in_row = self.rejected_in_row.saturating_add(1);
-        self.good_in_row = 0;
+        self.recovery.rejected();
         if self.mode == Mode::Tracking && self.rejected_in_row > self.cfg.invalid_grace_frames {
             self.enter_failsafe(FailsafeReason::InvalidSensor);
         }
@@ -324,25 +335,30 @@ impl Supervisor {
             let d = f.time_ms.wrapping_sub(t);
             d.min(1 << 24) as f32
         });
+        let tracking = self.mode == Mode::Tracking;
+        let stale = tracking && gap_ms > self.cfg.stale_timeout_ms as f32;
+        if stale {
+            // Entered at the last good frame before the gap; this frame does not count
+            // toward the recovery.
+            self.enter_failsafe(FailsafeReason::StaleSensor);
+        } else if tracking {
+            // gap_ms <= stale_timeout_ms, a u32: exact.
+            self.recovery.tracked(gap_ms as u32);
+        }
         self.last_seq = Some(f.seq);
         self.last_time_ms = Some(f.time_ms);
         self.last_frame_board_ms = self.last_board_ms;
         self.rejected_in_row = 0;
-        self.good_in_row = self.good_in_row.saturating_add(1);
-        if self.mode == Mode::Tracking && gap_ms > self.cfg.stale_timeout_ms as f32 {
-            self.enter_failsafe(FailsafeReason::StaleSensor);
-        }
         let recoverable = matches!(
             self.reason,
             FailsafeReason::StaleSensor | FailsafeReason::InvalidSensor
         );
-        if self.mode == Mode::Failsafe
-            && recoverable
-            && self.good_in_row >= self.cfg.recovery_frames
-        {
-            self.mode = Mode::Tracking;
-            self.reason = FailsafeReason::None;
-            self.reset_loop = true;
+        if self.mode == Mode::Failsafe && recoverable && !stale {
+            if let Some(resume) = self.recovery.good_frame(f.time_ms) {
+                self.mode = Mode::Tracking;
+                self.reason = FailsafeReason::None;
+                self.resume = Some(resume);
+            }
         }
         let period = self.cfg.loop_period_s;
         // The rudders may move at most what the actuator can in the real time since the last

@@ -1,7 +1,7 @@
 //! The loop body: the supervisor's verdict on a frame, then navigation, guidance and the
 //! controller, and the actuator command and telemetry of the result.
 
-use super::supervisor::Verdict;
+use super::supervisor::{Resume, Verdict};
 use super::{neutral, Autopilot};
 use crate::control::controller::{self, NavState, References};
 use crate::control::ActuatorLimits;
@@ -23,8 +23,16 @@ impl Autopilot {
         self.telemetry.seq = f.seq;
         self.telemetry.vertical_mode = protocol::VerticalMode::Depth;
         let verdict = self.supervisor.admit(f);
-        if self.supervisor.take_reset() {
-            self.clear_loop_state();
+        match self.supervisor.take_resume() {
+            Some(Resume::Warm) => {
+                let [_, theta, psi] = f.attitude_rad;
+                let max_off = self.cfg.warm_resume_max_angle_rad;
+                if !self.control_state.resume_warm(theta, psi, max_off) {
+                    self.clear_loop_state();
+                }
+            }
+            Some(Resume::Cold) => self.clear_loop_state(),
+            None => {}
         }
         let mode = self.supervisor.mode();
         let cmd = match verdict {

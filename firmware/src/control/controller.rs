@@ -3,7 +3,7 @@
 //!
 //! # Design
 //! Pure and wire-free: [`Config`] is what synthesis and the vehicle give (model, gain table,
-//! limits, loop gains), [`State`] the memory cleared on arm and on recovery, and [`step`] the
+//! limits, loop gains), [`State`] the memory cleared on arm and on a cold recovery, and [`step`] the
 //! only function that advances it. Modes, input validation and failsafes are not here (the
 //! autopilot's supervisor decides whether a step runs at all).
 //!
@@ -19,7 +19,7 @@ use super::surge_pitch::{self, SurgePitchInput, SurgePitchState};
 use super::yaw::{self, YawInput};
 use crate::gains::schedule::{SCHEDULE_MAX_MPS, SCHEDULE_MIN_MPS};
 use crate::gains::GainSchedule;
-use crate::math::{asin, clamp, sin_cos};
+use crate::math::{asin, clamp, sin_cos, wrap_pi};
 use crate::model::{ControlModel, Vec5};
 
 /// The loop gains of the tuning that act in the step (the poles act through the gain table).
@@ -78,7 +78,8 @@ pub struct Config {
     pub references: ReferenceLimits,
 }
 
-/// Controller memory: cleared (`State::default()`) on arm and on recovery.
+/// Controller memory: cleared (`State::default()`) on arm and on a cold recovery; kept on a
+/// warm one ([`State::resume_warm`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct State {
     /// Surge-pitch controller state (speed-error integral).
@@ -95,6 +96,27 @@ pub struct State {
     pub engaged: bool,
     /// Whether a step ran since the last clear.
     pub started: bool,
+}
+
+impl State {
+    /// Readies a warm resume after a failsafe (propeller stopped, rudders neutral): keeps the
+    /// speed integral and, if the measured attitude is within `max_angle_rad` of them, the
+    /// pitch and yaw references; the rudder slew memory becomes the neutral failsafe output
+    /// and the speed reference restarts at the measured speed (as after Start). Returns
+    /// false, and changes nothing, when the attitude has moved farther (resume cold).
+    pub fn resume_warm(&mut self, pitch_rad: f32, yaw_rad: f32, max_angle_rad: f32) -> bool {
+        if self.engaged {
+            let pitch_off = (pitch_rad - self.pitch_ref.angle).abs();
+            let yaw_off = wrap_pi(yaw_rad - self.yaw_ref.angle).abs();
+            // Written so that a NaN anywhere means "too far".
+            if !(pitch_off <= max_angle_rad && yaw_off <= max_angle_rad) {
+                return false;
+            }
+        }
+        self.last_alloc = Allocation::default();
+        self.started = false;
+        true
+    }
 }
 
 /// The vehicle's motion as the controller needs it.

@@ -136,3 +136,17 @@ pub fn shifted(
         ..cruise(k)
     })
 }
+
+/// Ways a frame is invalid: non-finite, out of range, flagged invalid.
+pub fn spoil(f: SensorFrame, how: usize) -> SensorFrame {
+    let mut f = f;
+    match how % 6 {
+        0 => f.position_ned_m[1] = f32::NAN,
+        1 => f.velocity_body_mps[0] = f32::INFINITY,
+        2 => f.rates_body_radps[2] = 50.0,
+        3 => f.attitude_rad[1] = 1.6,
+        4 => f.valid = valid::ALL & !valid::ATTITUDE,
+        _ => f.position_ned_m[0] = 3.0e6,
+    }
+    f
+}
