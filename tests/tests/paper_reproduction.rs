@@ -125,8 +125,9 @@ fn paper_reproduction_converges_on_the_paper_form_plant() {
 #[test]
 fn no_wrong_way_start_on_the_paper_form_model() {
     // Measured 0.00 deg and 0.11 deg here; on the realistic case study 4.56 deg and 2.90 deg
-    // (case_study.rs): there the fins have 2 % of their 4-kn force at the 0.3 m/s engagement,
-    // and the sliding-mode laws divide by that authority. The plant turns the right way for
+    // (case_study.rs): there both laws' feed-forward of the reference acceleration commands
+    // the wrong-way rudder (firmware/tests/wrong_way.rs), and at the 0.3 m/s engagement, with
+    // 2 % of the fins' 4-kn force, it saturates. The plant turns the right way for
     // either rudder from the first step (host-sim/tests/plant_actuation.rs), so the wrong-way
     // swing is the controller's at low authority, not a non-minimum-phase plant.
     let out = reproduction_run();
@@ -170,8 +171,9 @@ fn realistic_case_study_run() -> RunOutput {
 
 #[test]
 #[ignore = "measured on the realistic case study: yaw 4.56 deg away from the LOS heading, pitch \
-            dip 2.90 deg (target <= 0.5 deg each): at the 0.3 m/s engagement the fins have 2 % \
-            of their 4-kn force and the sliding-mode laws divide by that authority"]
+            dip 2.90 deg (target <= 0.5 deg each): both laws' feed-forward of the reference \
+            acceleration commands the wrong-way rudder (firmware/tests/wrong_way.rs: the \
+            surfaces weight sway and heave above the angles); at 0.3 m/s it saturates"]
 fn realistic_case_study_has_no_wrong_way_start() {
     let (away, dip) = wrong_way_deg(&realistic_case_study_run().samples);
     assert!(

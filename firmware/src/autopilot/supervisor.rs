@@ -330,11 +330,11 @@ impl Supervisor {
 
     fn accepted(&mut self, f: &SensorFrame) -> Verdict {
         let nominal_ms = self.cfg.loop_period_s * 1000.0;
-        let gap_ms = self.last_time_ms.map_or(nominal_ms, |t| {
-            // time_ms > t was checked; the difference fits f32 exactly below 2^24 ms.
-            let d = f.time_ms.wrapping_sub(t);
-            d.min(1 << 24) as f32
-        });
+        // time_ms > t was checked; the difference fits f32 exactly below 2^24 ms.
+        let gap = self
+            .last_time_ms
+            .map(|t| f.time_ms.wrapping_sub(t).min(1 << 24));
+        let gap_ms = gap.map_or(nominal_ms, |d| d as f32);
         let tracking = self.mode == Mode::Tracking;
         let stale = tracking && gap_ms > self.cfg.stale_timeout_ms as f32;
         if stale {
@@ -342,8 +342,7 @@ impl Supervisor {
             // toward the recovery.
             self.enter_failsafe(FailsafeReason::StaleSensor);
         } else if tracking {
-            // gap_ms <= stale_timeout_ms, a u32: exact.
-            self.recovery.tracked(gap_ms as u32);
+            self.recovery.tracked(gap.unwrap_or(0));
         }
         self.last_seq = Some(f.seq);
         self.last_time_ms = Some(f.time_ms);
