@@ -27,11 +27,8 @@ fn assert_warm_resume(held: &Trace, resumed: &[Trace], fresh: &[Trace]) {
     let l = limits();
     let step_max = [c.pitch_rate_max_radps, c.yaw_rate_max_radps].map(|r| r * c.loop_period_s);
     let off = |t: &Trace, i: usize| (t.1[i] - held.1[i]).abs();
-    for i in 0..2 {
-        assert!(
-            off(&resumed[0], i) <= step_max[i] + 1e-6,
-            "{i}: {resumed:?}"
-        );
+    for (i, max) in step_max.iter().enumerate() {
+        assert!(off(&resumed[0], i) <= max + 1e-6, "{i}: {resumed:?}");
     }
     assert!(off(&fresh[0], 1) > 2.0 * step_max[1], "{fresh:?}");
     let slew = l.rudder_rate * c.loop_period_s + 1e-6;

@@ -24,7 +24,6 @@ use protocol::{
 
 // ---------------------------------------------------------------- staleness
 
-
 /// Frame-time staleness is measured from Start, as board time is: frames while armed, then a
 /// pause longer than the timeout (the operator takes a while), then Start: no failsafe.
 #[test]
@@ -51,10 +50,7 @@ fn pause_before_start_is_not_stale() {
     assert_eq!(ap.failsafe_reason(), FailsafeReason::StaleSensor);
 }
 
-
 // ---------------------------------------------------------------- invalid input
-
-
 
 #[test]
 fn out_of_order_frames_are_rejected_and_do_not_move_the_clock() {
