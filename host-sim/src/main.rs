@@ -61,9 +61,10 @@ enum Cmd {
         /// Also write the raw link bytes to link-up.bin and link-down.bin.
         #[arg(long)]
         capture: bool,
-        /// Where the firmware runs: `in-process`; `pty`, the emulated board (qemu-system-arm
-        /// -M mps2-an386, UART0 on a pty; needs --firmware); or `serial:PATH`, a board on a
-        /// serial port (e.g. serial:/dev/ttyUSB0; raw 8N1 at --baud, no flow control).
+        /// Where the firmware runs: `in-process`; `pty`, an emulated board (qemu-system-arm
+        /// -M MACHINE, see --machine; its serial port on a pty; runs --firmware); or
+        /// `serial:PATH`, a board on a serial port (e.g. serial:/dev/ttyUSB0; raw 8N1 at
+        /// --baud, no flow control).
         #[arg(long, default_value = "in-process", value_parser = parse_link)]
         link: LinkChoice,
         /// Baud rate for --link serial:PATH (default 115200); must carry the scenario's loop
@@ -78,12 +79,15 @@ enum Cmd {
         /// Reply timeout per request and per lock-step exchange, s.
         #[arg(long, default_value_t = 2.0)]
         timeout_s: f64,
-        /// Board ELF for --link pty (built by `cargo board`).
-        #[arg(
-            long,
-            default_value = "firmware/boards/mps2-an386/target/thumbv7em-none-eabihf/release/mps2-an386"
-        )]
-        firmware: PathBuf,
+        /// Board ELF for --link pty (default: the --machine's image, built by `cargo board`
+        /// for mps2-an386 or `cargo board-l475` for b-l475e-iot01a).
+        #[arg(long)]
+        firmware: Option<PathBuf>,
+        /// QEMU machine for --link pty: `mps2-an386` (default; UART0) or `b-l475e-iot01a`
+        /// (STM32L475 with its vendor-HAL image, USART1; QEMU 9.1 or later). An error with any
+        /// other link.
+        #[arg(long)]
+        machine: Option<host_sim::link::machine::Machine>,
         /// Serve the run live to Foxglove (Foxglove WebSocket protocol, the channels of
         /// run.mcap) on ADDR, default 127.0.0.1:8765; runs at --pace 1 unless --pace is given.
         /// Give SCENARIO before it, or write --live=ADDR.
@@ -249,6 +253,7 @@ fn run_cli() -> Result<()> {
             idle_gap_ms,
             timeout_s,
             firmware,
+            machine,
             live,
             pace,
         } => {
@@ -262,9 +267,7 @@ fn run_cli() -> Result<()> {
                 LinkChoice::Serial(_) => cli::LinkKind::Serial,
             };
             cli::check_serial_only_options(kind, baud, idle_gap_ms)?;
-            if kind == cli::LinkKind::Pty {
-                cli::check_board_image(&firmware)?;
-            }
+            let (machine, firmware) = cli::pty_board(kind, machine, firmware)?;
             let s = match scenario {
                 Some(p) => Scenario::load(&p)?,
                 None => Scenario::case_study()?,
@@ -303,10 +306,17 @@ fn run_cli() -> Result<()> {
             let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
             let outp = match &link {
                 LinkChoice::Pty => {
-                    let board = host_sim::link::pty::PtyLink::spawn(&firmware)?;
+                    let qemu = host_sim::link::pty::PtyOptions {
+                        machine,
+                        ..Default::default()
+                    };
+                    let board = host_sim::link::pty::PtyLink::spawn_with(&firmware, &qemu)?;
                     bar.println(format!(
-                        "firmware on QEMU mps2-an386, UART0 on {}",
-                        board.pty_path().display()
+                        "firmware on QEMU {}, {} on {}; ready {:.0} ms after QEMU started",
+                        machine.name(),
+                        machine.port(),
+                        board.pty_path().display(),
+                        board.ready_after().as_secs_f64() * 1e3
                     ));
                     host_sim::runner::run_observed(&s, board, &opts, &mut progress, &mut observer)?
                 }

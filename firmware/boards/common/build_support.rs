@@ -1,4 +1,4 @@
-//! Build-script helpers shared by the board crates (`mps2-an386`, `stm32f405`): each board's
+//! Build-script helpers shared by the board crates (`mps2-an386`, `stm32`): each board's
 //! build.rs includes this file with `#[path = "../common/build_support.rs"] mod build_support;`.
 //!
 //! # Design
@@ -11,7 +11,7 @@
 //!
 //! The linker arguments are emitted here rather than set in a `.cargo/config.toml` so that
 //! they also apply when a board is built from the repository root (`cargo board`, `cargo
-//! board-stm32`), where cargo reads the root's configuration, not the board's.
+//! board-stm32`, `cargo board-l475`), where cargo reads the root's configuration, not the board's.
 
 use std::{env, fs, path::PathBuf};
 
@@ -27,11 +27,18 @@ pub fn out_dir() -> PathBuf {
 
 /// Puts the crate's `memory.x` on the linker search path and links the binaries with
 /// cortex-m-rt's `link.x`.
+#[allow(dead_code)] // each board's build.rs uses one of the two
 pub fn link_with_memory_x() {
+    link_with_memory("memory.x");
+}
+
+/// As [`link_with_memory_x`], with the memory map in `file` (a crate with one map per chip).
+pub fn link_with_memory(file: &str) {
     let out = out_dir();
-    fs::copy("memory.x", out.join("memory.x")).expect("memory.x copies to OUT_DIR");
+    fs::copy(file, out.join("memory.x"))
+        .unwrap_or_else(|e| panic!("{file} does not copy to OUT_DIR as memory.x: {e}"));
     println!("cargo:rustc-link-search={}", out.display());
-    println!("cargo:rerun-if-changed=memory.x");
+    println!("cargo:rerun-if-changed={file}");
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=../common/build_support.rs");
     println!("cargo:rustc-link-arg-bins=--nmagic");

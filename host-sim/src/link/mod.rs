@@ -3,9 +3,10 @@
 //! A [`Link`] moves raw bytes; framing lives in [`session`]. The in-process link runs the
 //! real firmware `FirmwareLink` over a pair of byte pipes that implement
 //! `embedded_io::Read + Write`, so every byte crosses the same protocol code as on a board.
-//! The other links: [`pty`] (the emulated board under QEMU), [`serial`] (a board on a serial
+//! The other links: [`pty`] (an emulated board under QEMU, on one of the [`machine`]s), [`serial`] (a board on a serial
 //! port, Unix only), both reading through [`stream`].
 
+pub mod machine;
 pub mod pty;
 #[cfg(unix)]
 pub mod serial;
