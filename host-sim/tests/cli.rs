@@ -118,7 +118,10 @@ fn the_pty_link_without_a_board_image_names_the_image_and_cargo_board() {
 #[test]
 fn the_l475_machine_defaults_to_its_own_image_and_names_cargo_board_l475() {
     let dir = scratch("l475");
-    let o = host_sim(&dir, &["run", "--link", "pty", "--machine", "b-l475e-iot01a"]);
+    let o = host_sim(
+        &dir,
+        &["run", "--link", "pty", "--machine", "b-l475e-iot01a"],
+    );
     assert_error(
         &o,
         "error: --link pty --machine b-l475e-iot01a needs the board image \
@@ -143,7 +146,10 @@ fn machine_and_firmware_are_refused_without_the_pty_link_and_unknown_machines_na
         "error: --firmware x.elf applies to --link pty only; this run uses --link in-process \
          (no QEMU)\n",
     );
-    let o = host_sim(&dir, &["run", "--link", "pty", "--machine", "netduinoplus2"]);
+    let o = host_sim(
+        &dir,
+        &["run", "--link", "pty", "--machine", "netduinoplus2"],
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("netduinoplus2") && err.contains("mps2-an386, b-l475e-iot01a"),

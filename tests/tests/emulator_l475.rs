@@ -8,40 +8,16 @@
 //! `cargo test -p integration-tests --test emulator_l475 -- --ignored`, where a missing QEMU
 //! machine or a missing or stale image is a failure with a message saying what to do.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, Instant};
 
 use host_sim::link::machine::Machine;
 use host_sim::link::pty::{PtyLink, PtyOptions};
 use host_sim::link::session::Session;
 use host_sim::runner::{run, run_in_process, RunOptions};
 use host_sim::scenario::Scenario;
-
-fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("tests/ has a parent")
-        .to_path_buf()
-}
-
-/// Newest modification time of the files under `dir`.
-fn newest(dir: &Path) -> SystemTime {
-    let mut t = SystemTime::UNIX_EPOCH;
-    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        let p = entry.path();
-        let m = if p.is_dir() {
-            newest(&p)
-        } else {
-            entry
-                .metadata()
-                .and_then(|m| m.modified())
-                .unwrap_or(SystemTime::UNIX_EPOCH)
-        };
-        t = t.max(m);
-    }
-    t
-}
+use integration_tests::images::{assert_fresh, repo_root};
 
 /// The L475 image, checked to exist and to be newer than its sources; and QEMU, checked to
 /// have the machine.
@@ -62,28 +38,13 @@ fn l475_image() -> PathBuf {
         "qemu-system-arm has no b-l475e-iot01a machine (QEMU 9.1 or later needed; \
          `qemu-system-arm --version`)"
     );
-    let built = std::fs::metadata(&elf)
-        .and_then(|m| m.modified())
-        .unwrap_or_else(|e| {
-            panic!(
-                "board image {} is missing ({e}): build it with `{}`",
-                elf.display(),
-                machine.build_command()
-            )
-        });
-    for src in [
+    let sources = [
         "firmware/src",
         "firmware/boards/stm32/src",
         "protocol/src",
         "vehicles",
-    ] {
-        assert!(
-            newest(&root.join(src)) <= built,
-            "board image {} is older than {src}: rebuild it with `{}`",
-            elf.display(),
-            machine.build_command()
-        );
-    }
+    ];
+    assert_fresh(&elf, &sources, machine.build_command());
     elf
 }
 
