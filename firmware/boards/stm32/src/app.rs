@@ -6,7 +6,8 @@
 //!   [`FirmwareLink::on_bytes`], which runs one autopilot step per sensor frame (the sensor
 //!   frame is the tick, docs/design.md, Lock-step) and writes the replies to the USART. Every
 //!   pass also calls [`FirmwareLink::tick`] with SysTick board milliseconds (the stale-frame
-//!   watchdog: frames stopping put the vehicle into failsafe in board time), writes the
+//!   watchdog: frames stopping put the vehicle into failsafe in board time), runs one slice
+//!   of a pending gain synthesis ([`FirmwareLink::background`]) when no byte waits, writes the
 //!   autopilot's last command to the PWM outputs, feeds the IWDG and, with no byte waiting,
 //!   sleeps (`wfi`) until the next interrupt (a received byte, or SysTick within 1 ms).
 //! - **Outputs.** [`firmware::pwm`] maps the command to pulses (its docs give the calibration)
@@ -137,6 +138,10 @@ pub fn run<B: Board>() -> ! {
         if ready {
             let Ok(n) = port.read(&mut rx);
             let _ = link.on_bytes(rx.get(..n).unwrap_or(&[]), &mut port);
+        } else {
+            // Between frames: one slice of a pending gain synthesis (no step is delayed by
+            // more than one slice; docs/design.md, Parameter uploads).
+            let _ = link.background();
         }
         let _ = link.tick(now_ms(), &mut port);
         // A failed channel write leaves that channel at its last duty until the next pass.
