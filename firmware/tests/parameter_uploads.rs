@@ -141,3 +141,41 @@ fn arm_finishes_a_pending_table() {
     let frames = 11..=50;
     assert_eq!(run(&mut ap, frames.clone()), run(&mut built, frames));
 }
+
+/// A board loop that only calls `FirmwareLink::tick` (not `background`) still gets the new
+/// gains: the tick runs the slices; one that calls `background` gets them from there only.
+#[test]
+fn a_board_that_only_ticks_still_swaps_the_gains() {
+    use firmware::link::FirmwareLink;
+    let mut link = FirmwareLink::new(tracking());
+    let mut sink = Vec::new();
+    let _ = run(&mut link.autopilot, 1..=10);
+    assert_eq!(
+        upload(&mut link.autopilot, retuned()),
+        Some(HostBound::Ack(41))
+    );
+    for now_ms in 0..ScheduleBuilder::SLICES as u32 {
+        assert!(link.autopilot.gains_pending());
+        assert_eq!(link.tick(now_ms, &mut common::Sink(&mut sink)), Ok(false));
+    }
+    let _ = run(&mut link.autopilot, 11..=11);
+    assert!(
+        !link.autopilot.gains_pending(),
+        "swapped in after six ticks"
+    );
+
+    let mut link = FirmwareLink::new(tracking());
+    let _ = run(&mut link.autopilot, 1..=10);
+    assert_eq!(link.background(), GainsProgress::InForce);
+    assert_eq!(
+        upload(&mut link.autopilot, retuned()),
+        Some(HostBound::Ack(41))
+    );
+    for now_ms in 0..2 * ScheduleBuilder::SLICES as u32 {
+        assert_eq!(link.tick(now_ms, &mut common::Sink(&mut sink)), Ok(false));
+    }
+    assert!(
+        link.autopilot.gains_pending(),
+        "ticks leave the slices to background()"
+    );
+}

@@ -119,25 +119,12 @@ impl Autopilot {
         let schedule = tuning::builder(&domain, &cfg)
             .finish(&model64)
             .map_err(AutopilotError::Synthesis)?;
-        let a = &params.actuation;
         let control = controller::Config {
             model,
             schedule,
-            limits: ActuatorLimits {
-                thrust_per_rpm2: a.thrust_per_rpm2,
-                rpm_max: a.rpm_max,
-                rudder_max_rad: a.rudder_max_rad,
-                rudder_rate_radps: a.rudder_rate_max_radps,
-            },
+            limits: ActuatorLimits::of_vehicle(&params.actuation),
             gains: domain.loop_gains(),
-            references: ReferenceLimits {
-                pitch_rate_max_radps: cfg.pitch_rate_max_radps,
-                yaw_rate_max_radps: cfg.yaw_rate_max_radps,
-                pole_reference_speed_mps: cfg.pole_reference_speed_mps,
-                angle_accel_max_radps2: cfg.angle_accel_max_radps2,
-                speed_accel_max_mps2: cfg.speed_accel_max_mps2,
-                min_authority_speed_mps: cfg.min_authority_speed_mps,
-            },
+            references: ReferenceLimits::from_config(&cfg),
         };
         Ok(Self {
             cfg,

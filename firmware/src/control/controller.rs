@@ -17,6 +17,7 @@ use super::reference::SpeedReferenceConfig;
 use super::reference::{AngleReference, AngleReferenceConfig, SpeedReference};
 use super::surge_pitch::{self, SurgePitchInput, SurgePitchState};
 use super::yaw::{self, YawInput};
+use crate::config::AutopilotConfig;
 use crate::gains::schedule::{SCHEDULE_MAX_MPS, SCHEDULE_MIN_MPS};
 use crate::gains::GainSchedule;
 use crate::math::{asin, clamp, sin_cos, wrap_pi};
@@ -55,6 +56,18 @@ pub struct ReferenceLimits {
 }
 
 impl ReferenceLimits {
+    /// The limits of an autopilot configuration.
+    pub fn from_config(cfg: &AutopilotConfig) -> Self {
+        Self {
+            pitch_rate_max_radps: cfg.pitch_rate_max_radps,
+            yaw_rate_max_radps: cfg.yaw_rate_max_radps,
+            pole_reference_speed_mps: cfg.pole_reference_speed_mps,
+            angle_accel_max_radps2: cfg.angle_accel_max_radps2,
+            speed_accel_max_mps2: cfg.speed_accel_max_mps2,
+            min_authority_speed_mps: cfg.min_authority_speed_mps,
+        }
+    }
+
     /// Yaw-rate limit at surge speed `u_mps`: `yaw_rate_max_radps` scaled by
     /// `u / pole_reference_speed_mps` in [0.2, 1], rad/s.
     pub fn yaw_rate_limit_radps(&self, u_mps: f32) -> f32 {
