@@ -13,6 +13,7 @@
 //! integral LOS anti-windup.
 
 use super::allocation::{allocate, ActuatorLimits, Allocation, Saturation};
+use super::conditioning::{condition_pitch, reachable, Bounds};
 use super::reference::SpeedReferenceConfig;
 use super::reference::{AngleReference, AngleReferenceConfig, SpeedReference};
 use super::surge_pitch::{self, SurgePitchInput, SurgePitchState};
@@ -279,7 +280,27 @@ pub fn step(
         b1_thrust: b1.column(0).into_owned(),
         b_u_thrust: b1.m11,
     };
-    let sp = surge_pitch::step(&gains, t.k_sigma_pitch, &st.surge, &sp_in);
+    let mut sp = surge_pitch::step(&gains, t.k_sigma_pitch, &st.surge, &sp_in);
+    if engaged {
+        // Conditioning (control::conditioning): never ask the dive rudder for more than it
+        // can reach this step; the pitch reference carries the difference.
+        let bounds = Bounds {
+            reach: reachable(
+                st.last_alloc.dive_rudder_rad,
+                c.limits.rudder_max_rad,
+                c.limits.rudder_rate_radps,
+                slew_dt,
+            ),
+            limit: lim,
+            max_rad: c.limits.rudder_max_rad,
+            w_per_sin,
+        };
+        let conditioned = condition_pitch(&gains, t.k_sigma_pitch, &st.surge, &sp_in, &sp, &bounds);
+        if let Some(k) = conditioned {
+            st.pitch_ref.angle = k.theta_d;
+            sp = k.output;
+        }
+    }
     let psi_d_dot = st.yaw_ref.rate;
     let yaw_in = YawInput {
         v,
