@@ -143,7 +143,7 @@ impl Loop {
                     reach: reachable(s.rudder as f32, MAX as f32, RATE as f32, DT as f32),
                     limit: 0.7,
                     max_rad: MAX as f32,
-                    w_per_sin,
+                    w_slope: w_per_sin,
                 };
                 if let Some(c) = condition_pitch(&g, self.k_sigma, &state, &i, &o, &b) {
                     r.angle = c.theta_d;
@@ -220,7 +220,7 @@ fn a_conditioned_step_asks_for_exactly_the_reachable_deflection() {
         reach: reachable(rudder, MAX as f32, RATE as f32, DT as f32),
         limit: 0.7,
         max_rad: MAX as f32,
-        w_per_sin,
+        w_slope: w_per_sin,
     };
     // A 3 deg reference step asks for far more than 1 deg of rudder in one step. The
     // conditioned command is the reachable one up to the curvature of sin in w_d (within 1 %

@@ -19,7 +19,7 @@
 //! rudder command lies outside the interval the rudder can reach this step (deflection limit
 //! and slew), the pitch reference `theta_d` is moved to the value for which the law asks
 //! exactly for the reachable deflection, and the reference model continues from there. The
-//! law is affine in `theta_d` apart from the trim heave speed `w_d = w_per_sin sin(theta_d)`,
+//! law is affine in `theta_d` apart from the trim heave speed `w_d(sin(theta_d))`,
 //! so one secant step (the law evaluated at `theta_d` and at `theta_d + 0.01 rad`) finds the
 //! shift; the law is then evaluated at the conditioned reference, whose command is the
 //! reachable one up to the curvature of `sin` (the allocation's slew clamp takes the rest).
@@ -46,14 +46,16 @@ pub fn reachable(previous_rad: f32, max_rad: f32, rate_radps: f32, slew_dt: f32)
     (lo, hi)
 }
 
-/// The law's input with the pitch reference moved to `theta_d` (and the trim heave speed and
-/// its rate that go with it, `w_d = w_per_sin sin(theta_d)`).
-fn with_reference(i: &SurgePitchInput, theta_d: f32, w_per_sin: f32) -> SurgePitchInput {
+/// The law's input with the pitch reference moved to `theta_d`, and the trim heave speed and
+/// its rate that go with it: `w_d` moves by `w_slope (sin(theta_d) - sin(theta_d0))`, which is
+/// exact for the linear trim and first order for the exact one.
+fn with_reference(i: &SurgePitchInput, theta_d: f32, w_slope: f32) -> SurgePitchInput {
     let (s, c) = sin_cos(theta_d);
+    let (s0, _) = sin_cos(i.theta_d);
     SurgePitchInput {
         theta_d,
-        w_d: w_per_sin * s,
-        w_d_dot: w_per_sin * c * i.q_d,
+        w_d: i.w_d + w_slope * (s - s0),
+        w_d_dot: w_slope * c * i.q_d,
         ..*i
     }
 }
@@ -76,8 +78,8 @@ pub struct Bounds {
     pub limit: f32,
     /// Dive-rudder deflection limit, rad: a command beyond it is left to the clamp.
     pub max_rad: f32,
-    /// Trim heave speed per unit `sin(theta_d)`, m/s (`ControlModel::pitch_trim`).
-    pub w_per_sin: f32,
+    /// Slope of the trim heave speed, `d w_d / d sin(theta_d)`, m/s.
+    pub w_slope: f32,
 }
 
 /// Conditions the pitch reference of `i` (module doc): `None` when `out` (the law at `i`)
@@ -91,7 +93,7 @@ pub fn condition_pitch(
     out: &SurgePitchOutput,
     b: &Bounds,
 ) -> Option<Conditioned> {
-    let (reach, limit, w_per_sin) = (b.reach, b.limit, b.w_per_sin);
+    let (reach, limit, w_slope) = (b.reach, b.limit, b.w_slope);
     let cmd = out.tau[1];
     let want = clamp(cmd, reach.0, reach.1);
     if !cmd.is_finite() || want == cmd || want.abs() >= b.max_rad {
@@ -101,7 +103,7 @@ pub fn condition_pitch(
         gains,
         k_sigma,
         state,
-        &with_reference(i, i.theta_d + PROBE_RAD, w_per_sin),
+        &with_reference(i, i.theta_d + PROBE_RAD, w_slope),
     );
     let sensitivity = (probe.tau[1] - cmd) / PROBE_RAD;
     if !sensitivity.is_finite() || sensitivity.abs() < MIN_SENSITIVITY {
@@ -111,11 +113,6 @@ pub fn condition_pitch(
     if !theta_d.is_finite() || theta_d.abs() > limit {
         return None;
     }
-    let output = surge_pitch::step(
-        gains,
-        k_sigma,
-        state,
-        &with_reference(i, theta_d, w_per_sin),
-    );
+    let output = surge_pitch::step(gains, k_sigma, state, &with_reference(i, theta_d, w_slope));
     Some(Conditioned { theta_d, output })
 }

@@ -293,7 +293,7 @@ pub fn step(
             ),
             limit: lim,
             max_rad: c.limits.rudder_max_rad,
-            w_per_sin,
+            w_slope: w_per_sin,
         };
         let conditioned = condition_pitch(&gains, t.k_sigma_pitch, &st.surge, &sp_in, &sp, &bounds);
         if let Some(k) = conditioned {
