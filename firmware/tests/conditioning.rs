@@ -8,6 +8,13 @@
 //!   1.25, 1.5, 1.75 and 2.058 m/s, with k_sigma1 at 0.45, 0.5 and 0.55 (the default +-10 %)
 //!   and a 1e-6 rad different start: at most 3 rudder rate reversals in any 10 s, while the
 //!   same loop without conditioning chatters (the check can fail).
+// Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 mod common;
 
 use firmware::control::conditioning::{condition_pitch, reachable, Bounds};
@@ -143,6 +150,7 @@ impl Loop {
                     reach: reachable(s.rudder as f32, MAX as f32, RATE as f32, DT as f32),
                     limit: 0.7,
                     max_rad: MAX as f32,
+                    max_shift: 0.01,
                     w_slope: w_per_sin,
                 };
                 if let Some(c) = condition_pitch(&g, self.k_sigma, &state, &i, &o, &b) {
@@ -220,6 +228,7 @@ fn a_conditioned_step_asks_for_exactly_the_reachable_deflection() {
         reach: reachable(rudder, MAX as f32, RATE as f32, DT as f32),
         limit: 0.7,
         max_rad: MAX as f32,
+        max_shift: 1.0,
         w_slope: w_per_sin,
     };
     // A 3 deg reference step asks for far more than 1 deg of rudder in one step. The

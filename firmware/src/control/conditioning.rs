@@ -26,6 +26,10 @@
 //! The rudder then always does what the law asked, the law never sees a rudder that lags
 //! it, and the loop stays in its linear region; the pitch reference instead carries the
 //! rudder's limit, moving towards the guidance command at the reference model's own rate.
+//!
+//! One step moves the reference by at most `max_shift` (a tenth of its rate limit times the
+//! step in the controller); what is left goes to the allocation's clamp. Without the bound,
+//! sensor noise that throws the command out of reach drags the reference around.
 
 use super::surge_pitch::{self, SurgePitchInput, SurgePitchOutput, SurgePitchState};
 use crate::gains::ScheduledGains;
@@ -78,6 +82,10 @@ pub struct Bounds {
     pub limit: f32,
     /// Dive-rudder deflection limit, rad: a command beyond it is left to the clamp.
     pub max_rad: f32,
+    /// Largest move of the reference in one step, rad (the reference's rate limit times the
+    /// step): measurement noise that throws the command out of reach cannot drag the
+    /// reference further than the reference itself may move.
+    pub max_shift: f32,
     /// Slope of the trim heave speed, `d w_d / d sin(theta_d)`, m/s.
     pub w_slope: f32,
 }
@@ -109,7 +117,8 @@ pub fn condition_pitch(
     if !sensitivity.is_finite() || sensitivity.abs() < MIN_SENSITIVITY {
         return None;
     }
-    let theta_d = i.theta_d + (want - cmd) / sensitivity;
+    let shift = clamp((want - cmd) / sensitivity, -b.max_shift, b.max_shift);
+    let theta_d = i.theta_d + shift;
     if !theta_d.is_finite() || theta_d.abs() > limit {
         return None;
     }

@@ -293,6 +293,7 @@ pub fn step(
             ),
             limit: lim,
             max_rad: c.limits.rudder_max_rad,
+            max_shift: 0.1 * lims.pitch_rate_max_radps * dt,
             w_slope: w_per_sin,
         };
         let conditioned = condition_pitch(&gains, t.k_sigma_pitch, &st.surge, &sp_in, &sp, &bounds);
