@@ -27,6 +27,8 @@ pub struct FirmwareLink {
     decoder: VehicleDecoder,
     tx: [u8; MAX_HOST_BOUND_FRAME],
     steps: u32,
+    /// Whether the board calls [`FirmwareLink::background`] (else `tick` runs the slices).
+    background_used: bool,
 }
 
 impl FirmwareLink {
@@ -37,6 +39,7 @@ impl FirmwareLink {
             decoder: VehicleDecoder::new(),
             tx: [0; MAX_HOST_BOUND_FRAME],
             steps: 0,
+            background_used: false,
         }
     }
 
@@ -83,16 +86,22 @@ impl FirmwareLink {
     /// ([`Autopilot::synthesis_slice`]). A board calls it from its main loop while no byte is
     /// waiting, so an upload's synthesis never lands inside a step.
     pub fn background(&mut self) -> GainsProgress {
+        self.background_used = true;
         self.autopilot.synthesis_slice()
     }
 
     /// Board-time watchdog (see [`Autopilot::board_tick`]); sends the failsafe command when it
-    /// fires. Returns true if it fired.
+    /// fires. Returns true if it fired. On a board that never calls
+    /// [`FirmwareLink::background`], it also runs the synthesis slice, so an upload's gains
+    /// still swap in (a frame then may wait for a slice per loop pass it spans).
     pub fn tick<W: Write>(
         &mut self,
         now_ms: u32,
         out: &mut W,
     ) -> Result<bool, LinkError<W::Error>> {
+        if !self.background_used {
+            let _ = self.autopilot.synthesis_slice();
+        }
         match self.autopilot.board_tick(now_ms) {
             Some(cmd) => {
                 self.send(&HostBound::Actuator(cmd), out)?;

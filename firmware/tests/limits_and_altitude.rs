@@ -17,8 +17,7 @@ use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 use protocol::{
     status, valid, ActuatorCommand, Command, CommandRequest, FailsafeAction, FailsafeReason,
     HostBound, LimitsUpload, MissionUpload, Mode, NackReason, OperatingArea, OperationalLimits,
-    Request, SensorFrame, Telemetry, VehicleBound, VerticalMode, VerticalReference, Waypoint,
-    HEARTBEAT,
+    SensorFrame, Telemetry, VehicleBound, VerticalMode, VerticalReference, Waypoint, HEARTBEAT,
 };
 
 fn reply(ap: &mut Autopilot, msg: VehicleBound) -> Result<(), NackReason> {
@@ -45,16 +44,12 @@ fn limits(action: FailsafeAction, drop_weight: bool) -> OperationalLimits {
 }
 
 fn upload_limits(ap: &mut Autopilot, l: OperationalLimits) -> Result<(), NackReason> {
-    reply(
-        ap,
-        common::signed(Request::Limits(LimitsUpload { seq: 5, limits: l })),
-    )
+    reply(ap, VehicleBound::Limits(LimitsUpload { seq: 5, limits: l }))
 }
 
 /// Armed and started on a north leg at 100 m; the leg into way-point 1 is `vertical`.
 fn tracking(l: OperationalLimits, vertical: VerticalReference) -> Autopilot {
     let mut ap = Autopilot::new(common::hugin(), AutopilotConfig::default(), DEFAULT_TUNING)
-        .map(common::keyed)
         .expect("builds");
     let _ = ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
     upload_limits(&mut ap, l).expect("limits");
@@ -73,11 +68,11 @@ fn tracking(l: OperationalLimits, vertical: VerticalReference) -> Autopilot {
             .into_iter()
             .collect(),
     };
-    reply(&mut ap, common::signed(Request::Mission(mission))).expect("mission");
+    reply(&mut ap, VehicleBound::Mission(mission)).expect("mission");
     for command in [Command::Arm, Command::Start] {
         reply(
             &mut ap,
-            common::signed(Request::Command(CommandRequest { seq: 3, command })),
+            VehicleBound::Command(CommandRequest { seq: 3, command }),
         )
         .expect("cmd");
     }
@@ -114,7 +109,6 @@ fn limits_are_checked_at_upload_and_not_taken_while_tracking() {
     let good = limits(FailsafeAction::Stop, false);
     assert_eq!(upload_limits(&mut ap, good), Err(NackReason::WrongMode));
     let mut ap = Autopilot::new(common::hugin(), AutopilotConfig::default(), DEFAULT_TUNING)
-        .map(common::keyed)
         .expect("builds");
     let bad_pitch = OperationalLimits {
         max_pitch_rad: 2.0,

@@ -16,7 +16,7 @@ use common::{autopilot, step};
 use firmware::autopilot::GainsProgress;
 use firmware::gains::ScheduleBuilder;
 use firmware::{Autopilot, DEFAULT_TUNING};
-use protocol::{ActuatorCommand, Command, ControllerTuning, HostBound, ParamUpload, Request};
+use protocol::{ActuatorCommand, Command, ControllerTuning, HostBound, ParamUpload, VehicleBound};
 
 /// A valid tuning other than the default (other poles and yaw sliding gain).
 fn retuned() -> ControllerTuning {
@@ -28,12 +28,9 @@ fn retuned() -> ControllerTuning {
 }
 
 fn upload(ap: &mut Autopilot, tuning: ControllerTuning) -> Option<HostBound> {
-    ap.handle(&common::signed(Request::Params(ParamUpload {
-        seq: 41,
-        tuning,
-    })))
-    .last()
-    .cloned()
+    ap.handle(&VehicleBound::Params(ParamUpload { seq: 41, tuning }))
+        .last()
+        .cloned()
 }
 
 /// The command and the sliding surfaces (which the gain table's h1, h2 set) of each frame.
@@ -121,8 +118,7 @@ fn outside_tracking_an_upload_takes_effect_at_once() {
     assert_eq!(upload(&mut ap, retuned()), Some(HostBound::Ack(41)));
     assert!(!ap.gains_pending());
     start_tracking(&mut ap);
-    let mut built =
-        common::keyed(Autopilot::new(common::hugin(), Default::default(), retuned()).unwrap());
+    let mut built = Autopilot::new(common::hugin(), Default::default(), retuned()).unwrap();
     start_tracking(&mut built);
     assert_eq!(run(&mut ap, 1..=40), run(&mut built, 1..=40));
 }
@@ -139,10 +135,47 @@ fn arm_finishes_a_pending_table() {
     assert!(command(&mut ap, Command::Arm));
     assert!(!ap.gains_pending(), "Arm finished the table");
     assert!(command(&mut ap, Command::Start));
-    let mut built =
-        common::keyed(Autopilot::new(common::hugin(), Default::default(), retuned()).unwrap());
+    let mut built = Autopilot::new(common::hugin(), Default::default(), retuned()).unwrap();
     start_tracking(&mut built);
     // Same frames from a clean controller state: the same commands.
     let frames = 11..=50;
     assert_eq!(run(&mut ap, frames.clone()), run(&mut built, frames));
+}
+
+/// A board loop that only calls `FirmwareLink::tick` (not `background`) still gets the new
+/// gains: the tick runs the slices; one that calls `background` gets them from there only.
+#[test]
+fn a_board_that_only_ticks_still_swaps_the_gains() {
+    use firmware::link::FirmwareLink;
+    let mut link = FirmwareLink::new(tracking());
+    let mut sink = Vec::new();
+    let _ = run(&mut link.autopilot, 1..=10);
+    assert_eq!(
+        upload(&mut link.autopilot, retuned()),
+        Some(HostBound::Ack(41))
+    );
+    for now_ms in 0..ScheduleBuilder::SLICES as u32 {
+        assert!(link.autopilot.gains_pending());
+        assert_eq!(link.tick(now_ms, &mut common::Sink(&mut sink)), Ok(false));
+    }
+    let _ = run(&mut link.autopilot, 11..=11);
+    assert!(
+        !link.autopilot.gains_pending(),
+        "swapped in after six ticks"
+    );
+
+    let mut link = FirmwareLink::new(tracking());
+    let _ = run(&mut link.autopilot, 1..=10);
+    assert_eq!(link.background(), GainsProgress::InForce);
+    assert_eq!(
+        upload(&mut link.autopilot, retuned()),
+        Some(HostBound::Ack(41))
+    );
+    for now_ms in 0..2 * ScheduleBuilder::SLICES as u32 {
+        assert_eq!(link.tick(now_ms, &mut common::Sink(&mut sink)), Ok(false));
+    }
+    assert!(
+        link.autopilot.gains_pending(),
+        "ticks leave the slices to background()"
+    );
 }

@@ -15,8 +15,10 @@
 //!   file"), so each cause appeared twice. [`error_report`] prints a cause only when its
 //!   text is not already part of what was printed.
 
+use host_sim::link::machine::Machine;
 use std::fmt;
 use std::io::{ErrorKind, Write};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Set once a write to stdout has failed; nothing more is written to it.
@@ -104,22 +106,49 @@ pub fn check_serial_only_options(
     )
 }
 
+/// The machine and board image of a `--link pty` run: `--machine` (default mps2-an386) and
+/// `--firmware` (default: the machine's image). Refuses either option with another link (it
+/// would have no effect), and a missing image before QEMU is started.
+pub fn pty_board(
+    link: LinkKind,
+    machine: Option<Machine>,
+    firmware: Option<PathBuf>,
+) -> anyhow::Result<(Machine, PathBuf)> {
+    if link != LinkKind::Pty {
+        let given = match (&machine, &firmware) {
+            (Some(m), _) => format!("--machine {}", m.name()),
+            (None, Some(f)) => format!("--firmware {}", f.display()),
+            (None, None) => return Ok((Machine::default(), PathBuf::new())),
+        };
+        anyhow::bail!(
+            "{given} applies to --link pty only; this run uses --link {} (no QEMU)",
+            link.spelling()
+        );
+    }
+    let machine = machine.unwrap_or_default();
+    let firmware = firmware.unwrap_or_else(|| PathBuf::from(machine.default_firmware()));
+    check_board_image(&firmware, machine)?;
+    Ok((machine, firmware))
+}
+
 /// Checks that the board image for `--link pty` exists before QEMU is started, naming the
 /// path and how to build it (QEMU's own "file not found" would otherwise surface as a
 /// closed link).
-pub fn check_board_image(firmware: &std::path::Path) -> anyhow::Result<()> {
+pub fn check_board_image(firmware: &std::path::Path, machine: Machine) -> anyhow::Result<()> {
     if firmware.is_file() {
         return Ok(());
     }
     anyhow::bail!(
-        "--link pty needs the board image {} (--firmware), which does not exist{}: build it \
-         with `cargo board` from the repository root, or pass --firmware PATH",
+        "--link pty --machine {} needs the board image {} (--firmware), which does not \
+         exist{}: build it with `{}` from the repository root, or pass --firmware PATH",
+        machine.name(),
         firmware.display(),
         if firmware.is_relative() {
             " (relative to the current directory)"
         } else {
             ""
-        }
+        },
+        machine.build_command()
     )
 }
 

@@ -61,9 +61,10 @@ enum Cmd {
         /// Also write the raw link bytes to link-up.bin and link-down.bin.
         #[arg(long)]
         capture: bool,
-        /// Where the firmware runs: `in-process`; `pty`, the emulated board (qemu-system-arm
-        /// -M mps2-an386, UART0 on a pty; needs --firmware); or `serial:PATH`, a board on a
-        /// serial port (e.g. serial:/dev/ttyUSB0; raw 8N1 at --baud, no flow control).
+        /// Where the firmware runs: `in-process`; `pty`, an emulated board (qemu-system-arm
+        /// -M MACHINE, see --machine; its serial port on a pty; runs --firmware); or
+        /// `serial:PATH`, a board on a serial port (e.g. serial:/dev/ttyUSB0; raw 8N1 at
+        /// --baud, no flow control).
         #[arg(long, default_value = "in-process", value_parser = parse_link)]
         link: LinkChoice,
         /// Baud rate for --link serial:PATH (default 115200); must carry the scenario's loop
@@ -78,18 +79,15 @@ enum Cmd {
         /// Reply timeout per request and per lock-step exchange, s.
         #[arg(long, default_value_t = 2.0)]
         timeout_s: f64,
-        /// Key file to sign requests with on --link pty or serial:PATH (`host-sim keygen`
-        /// writes one; the board image embeds the same key). Default: the public development
-        /// key, if the board announces it (`cargo board` images). An error with --link
-        /// in-process, whose vehicle draws a fresh key per run.
-        #[arg(long, value_name = "FILE")]
-        key: Option<PathBuf>,
-        /// Board ELF for --link pty (built by `cargo board`).
-        #[arg(
-            long,
-            default_value = "firmware/boards/mps2-an386/target/thumbv7em-none-eabihf/release/mps2-an386"
-        )]
-        firmware: PathBuf,
+        /// Board ELF for --link pty (default: the --machine's image, built by `cargo board`
+        /// for mps2-an386 or `cargo board-l475` for b-l475e-iot01a).
+        #[arg(long)]
+        firmware: Option<PathBuf>,
+        /// QEMU machine for --link pty: `mps2-an386` (default; UART0) or `b-l475e-iot01a`
+        /// (STM32L475 with its vendor-HAL image, USART1; QEMU 9.1 or later). An error with any
+        /// other link.
+        #[arg(long)]
+        machine: Option<host_sim::link::machine::Machine>,
         /// Serve the run live to Foxglove (Foxglove WebSocket protocol, the channels of
         /// run.mcap) on ADDR, default 127.0.0.1:8765; runs at --pace 1 unless --pace is given.
         /// Give SCENARIO before it, or write --live=ADDR.
@@ -100,17 +98,6 @@ enum Cmd {
         /// default: as fast as the link allows, or 1 with --live.
         #[arg(long, value_name = "X")]
         pace: Option<f64>,
-    },
-    /// Writes a fresh random 256-bit link key (from the operating system's generator) to
-    /// FILE, mode 0600; never overwrites a file. Build a board image with
-    /// AUV_KEY_FILE=FILE and run host-sim with --key FILE.
-    Keygen {
-        /// The key file to create.
-        #[arg(long)]
-        out: PathBuf,
-        /// Key id, 0 to 254 (the vehicle announces it; 0 is the development key's).
-        #[arg(long, default_value_t = host_sim::keys::DEFAULT_KEY_ID)]
-        key_id: u8,
     },
     /// Random starts in parallel, the paper's global-stability claim measured: writes
     /// DIR/montecarlo.json. `--shard I/N` runs one deterministic slice of the campaign;
@@ -257,10 +244,6 @@ fn run_cli() -> Result<()> {
             std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
             println!("wrote {}", path.display());
         }
-        Cmd::Keygen { out, key_id } => {
-            let k = host_sim::keys::keygen(&out, key_id)?;
-            println!("wrote {} (key id {}, mode 0600)", out.display(), k.id);
-        }
         Cmd::Run {
             scenario,
             out,
@@ -269,8 +252,8 @@ fn run_cli() -> Result<()> {
             baud,
             idle_gap_ms,
             timeout_s,
-            key,
             firmware,
+            machine,
             live,
             pace,
         } => {
@@ -284,17 +267,7 @@ fn run_cli() -> Result<()> {
                 LinkChoice::Serial(_) => cli::LinkKind::Serial,
             };
             cli::check_serial_only_options(kind, baud, idle_gap_ms)?;
-            anyhow::ensure!(
-                key.is_none() || kind != cli::LinkKind::InProcess,
-                "--key applies to --link pty and serial:PATH; the in-process vehicle draws a \
-                 fresh key per run"
-            );
-            let key = key
-                .map(|p| host_sim::keys::KeyMaterial::read(&p))
-                .transpose()?;
-            if kind == cli::LinkKind::Pty {
-                cli::check_board_image(&firmware)?;
-            }
+            let (machine, firmware) = cli::pty_board(kind, machine, firmware)?;
             let s = match scenario {
                 Some(p) => Scenario::load(&p)?,
                 None => Scenario::case_study()?,
@@ -328,16 +301,22 @@ fn run_cli() -> Result<()> {
             let opts = RunOptions {
                 capture,
                 timeout: std::time::Duration::from_secs_f64(timeout_s),
-                key,
             };
             let started = std::time::Instant::now();
             let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);
             let outp = match &link {
                 LinkChoice::Pty => {
-                    let board = host_sim::link::pty::PtyLink::spawn(&firmware)?;
+                    let qemu = host_sim::link::pty::PtyOptions {
+                        machine,
+                        ..Default::default()
+                    };
+                    let board = host_sim::link::pty::PtyLink::spawn_with(&firmware, &qemu)?;
                     bar.println(format!(
-                        "firmware on QEMU mps2-an386, UART0 on {}",
-                        board.pty_path().display()
+                        "firmware on QEMU {}, {} on {}; ready {:.0} ms after QEMU started",
+                        machine.name(),
+                        machine.port(),
+                        board.pty_path().display(),
+                        board.ready_after().as_secs_f64() * 1e3
                     ));
                     host_sim::runner::run_observed(&s, board, &opts, &mut progress, &mut observer)?
                 }

@@ -109,10 +109,53 @@ fn the_pty_link_without_a_board_image_names_the_image_and_cargo_board() {
     let o = host_sim(&dir, &["run", "--link", "pty", "--firmware", "board.elf"]);
     assert_error(
         &o,
-        "error: --link pty needs the board image board.elf (--firmware), which does not exist \
-         (relative to the current directory): build it with `cargo board` from the repository \
-         root, or pass --firmware PATH\n",
+        "error: --link pty --machine mps2-an386 needs the board image board.elf (--firmware), \
+         which does not exist (relative to the current directory): build it with `cargo board` \
+         from the repository root, or pass --firmware PATH\n",
     );
+}
+
+#[test]
+fn the_l475_machine_defaults_to_its_own_image_and_names_cargo_board_l475() {
+    let dir = scratch("l475");
+    let o = host_sim(
+        &dir,
+        &["run", "--link", "pty", "--machine", "b-l475e-iot01a"],
+    );
+    assert_error(
+        &o,
+        "error: --link pty --machine b-l475e-iot01a needs the board image \
+         firmware/boards/stm32/target/thumbv7em-none-eabihf/release/stm32l475 (--firmware), \
+         which does not exist (relative to the current directory): build it with `cargo \
+         board-l475` from the repository root, or pass --firmware PATH\n",
+    );
+}
+
+#[test]
+fn machine_and_firmware_are_refused_without_the_pty_link_and_unknown_machines_named() {
+    let dir = scratch("machine");
+    let o = host_sim(&dir, &["run", "--machine", "b-l475e-iot01a"]);
+    assert_error(
+        &o,
+        "error: --machine b-l475e-iot01a applies to --link pty only; this run uses --link \
+         in-process (no QEMU)\n",
+    );
+    let o = host_sim(&dir, &["run", "--firmware", "x.elf"]);
+    assert_error(
+        &o,
+        "error: --firmware x.elf applies to --link pty only; this run uses --link in-process \
+         (no QEMU)\n",
+    );
+    let o = host_sim(
+        &dir,
+        &["run", "--link", "pty", "--machine", "netduinoplus2"],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("netduinoplus2") && err.contains("mps2-an386, b-l475e-iot01a"),
+        "{err}"
+    );
+    assert!(!dir.join("out").exists(), "a refused run writes nothing");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Cross-crate integration tests (closed loop, faults, protocol) live in `tests/tests/`;
 //! this library holds their shared helpers.
 
+pub mod images;
 #[cfg(target_os = "linux")]
 pub mod pty_board;
 

@@ -42,7 +42,7 @@ fn case_study_converges_on_the_realistic_plant() {
     );
     assert!(y.overshoot_m <= 1.0, "y overshoot {} m", y.overshoot_m);
     assert!(y.final_abs_m < 0.05, "final |y| {} m", y.final_abs_m);
-    // Vertical: the figures this plant allows (measured 101.4 s; target: 60 s, ignored test).
+    // Vertical: the figures this plant allows (measured 100.8 s; target: 60 s, ignored test).
     assert!(
         t(z.time_below_0_5m_s) <= 105.0,
         "|z| < 0.5 m only from {:?} s",
@@ -70,7 +70,7 @@ fn case_study_converges_on_the_realistic_plant() {
 }
 
 #[test]
-#[ignore = "physics: measured |z| < 0.5 m from 101.4 s (target: <= 60 s); at 1.25 m/s the \
+#[ignore = "physics: measured |z| < 0.5 m from 100.8 s (target: <= 60 s); at 1.25 m/s the \
             dive rudder saturates holding ~15 deg pitch against BG, climb rate ~0.31 m/s"]
 fn case_study_meets_the_issue_vertical_figure() {
     let (s, _) = case_study();

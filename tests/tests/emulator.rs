@@ -8,11 +8,12 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, Instant};
 
 use host_sim::link::pty::PtyLink;
 use host_sim::runner::{run, run_in_process, RunOptions};
 use host_sim::scenario::Scenario;
+use integration_tests::images::{assert_fresh, repo_root};
 use serde_json::Value;
 
 /// Relative tolerance on every summary metric (docs/hil.md, Emulated board).
@@ -20,31 +21,6 @@ const REL_TOL: f64 = 0.01;
 /// Absolute floor for metrics that are zero in one of the runs (a share of 0 %, a 0 m
 /// overshoot), in the metric's own unit: 1 % of zero is zero.
 const ABS_FLOOR: f64 = 1e-6;
-
-fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("tests/ has a parent")
-        .to_path_buf()
-}
-
-/// Newest modification time of the files under `dir`.
-fn newest(dir: &Path) -> SystemTime {
-    let mut t = SystemTime::UNIX_EPOCH;
-    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        let p = entry.path();
-        let m = if p.is_dir() {
-            newest(&p)
-        } else {
-            entry
-                .metadata()
-                .and_then(|m| m.modified())
-                .unwrap_or(SystemTime::UNIX_EPOCH)
-        };
-        t = t.max(m);
-    }
-    t
-}
 
 /// The board image, checked to exist and to be newer than the sources it is built from; and
 /// `qemu-system-arm`, checked to run.
@@ -62,26 +38,13 @@ fn board_image() -> PathBuf {
              `apt-get install -y qemu-system-arm`"
         ),
     }
-    let built = std::fs::metadata(&elf)
-        .and_then(|m| m.modified())
-        .unwrap_or_else(|e| {
-            panic!(
-                "board image {} is missing ({e}): build it with `cargo board`",
-                elf.display()
-            )
-        });
-    for src in [
+    let sources = [
         "firmware/src",
         "firmware/boards/mps2-an386/src",
         "protocol/src",
         "vehicles",
-    ] {
-        assert!(
-            newest(&root.join(src)) <= built,
-            "board image {} is older than {src}: rebuild it with `cargo board`",
-            elf.display()
-        );
-    }
+    ];
+    assert_fresh(&elf, &sources, "cargo board");
     elf
 }
 
@@ -208,7 +171,7 @@ fn killed_qemu_is_a_clear_error_within_the_timeout() {
 fn stalled_link_puts_the_board_into_failsafe_in_board_time() {
     use host_sim::link::session::Session;
     use host_sim::link::Link;
-    use protocol::{Command as Cmd, HostBound, HostDecoder, Mode, ParamUpload, Request};
+    use protocol::{Command as Cmd, HostBound, HostDecoder, Mode, ParamUpload, VehicleBound};
 
     let elf = board_image();
     let s = Scenario::case_study().unwrap();
@@ -216,14 +179,16 @@ fn stalled_link_puts_the_board_into_failsafe_in_board_time() {
     session.heartbeat(protocol::HEARTBEAT).unwrap();
     session
         .require(|seq| {
-            Request::Params(ParamUpload {
+            VehicleBound::Params(ParamUpload {
                 seq,
                 tuning: firmware::DEFAULT_TUNING,
             })
         })
         .unwrap();
     session
-        .require(|seq| Request::Mission(s.mission_stream().upload(seq).expect("two way-points")))
+        .require(|seq| {
+            VehicleBound::Mission(s.mission_stream().upload(seq).expect("two way-points"))
+        })
         .unwrap();
     session.command(Cmd::Arm).unwrap().unwrap();
     session.command(Cmd::Start).unwrap().unwrap();

@@ -37,6 +37,28 @@ fn tracked_s(samples: &[Sample]) -> f64 {
     samples.iter().filter(|x| x.mode == TRACKING).count() as f64 * dt
 }
 
+/// Per recovery after `from_s` (a tracking sample after a failsafe one): how far (deg) the
+/// yaw moves away from the direction of the LOS heading over the next 10 s of tracking.
+fn yaw_away_after_recoveries(samples: &[Sample], from_s: f64) -> Vec<f64> {
+    (1..samples.len())
+        .filter(|&i| {
+            samples[i - 1].mode == FAILSAFE
+                && samples[i].mode == TRACKING
+                && samples[i].t_s > from_s
+        })
+        .map(|i| {
+            let psi0 = samples[i].yaw_rad;
+            let toward = (samples[i].psi_los_rad - psi0).signum();
+            samples[i..]
+                .iter()
+                .take(100)
+                .take_while(|x| x.mode == TRACKING)
+                .map(|x| (-(x.yaw_rad - psi0) * toward).max(0.0).to_degrees())
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}
+
 fn assert_outputs_safe(samples: &[Sample]) {
     let rudder = 20f64.to_radians() + 1e-6;
     for x in samples {
@@ -73,6 +95,16 @@ fn bad_link_5e_3_recovers_warm_and_converges() {
     assert!(y.time_below_0_5m_s.is_some_and(|t| t < 200.0), "{y:?}");
     assert!(max_y < 0.05, "{max_y}");
     assert!(max_z < 0.55, "{max_z}");
+    // No restart transient: after the 25 recoveries past the start-up (20 s) the yaw moves
+    // at most 1.54 deg (mean 0.12 deg) away from the LOS heading in the next 10 s.
+    let away = yaw_away_after_recoveries(samples, 20.0);
+    let mean = away.iter().sum::<f64>() / away.len() as f64;
+    let max = away.iter().copied().fold(0.0, f64::max);
+    println!(
+        "yaw away after {} recoveries: mean {mean:.2} deg, max {max:.2} deg",
+        away.len()
+    );
+    assert!(away.len() >= 20 && max < 2.5 && mean < 0.5, "{away:?}");
 }
 
 #[test]

@@ -171,7 +171,7 @@ fn realistic_case_study_run() -> RunOutput {
 
 #[test]
 #[ignore = "measured on the realistic case study: yaw 4.56 deg away from the LOS heading, pitch \
-            dip 2.90 deg (target <= 0.5 deg each): both laws' feed-forward of the reference \
+            dip 2.36 deg (target <= 0.5 deg each): both laws' feed-forward of the reference \
             acceleration commands the wrong-way rudder (firmware/tests/wrong_way.rs: the \
             surfaces weight sway and heave above the angles); at 0.3 m/s it saturates"]
 fn realistic_case_study_has_no_wrong_way_start() {
@@ -182,9 +182,63 @@ fn realistic_case_study_has_no_wrong_way_start() {
     );
 }
 
+/// Most dive-rudder rate reversals (the summary's definition: the per-step move changes sign
+/// with more than 0.1 deg on both sides) in any 10 s window of the samples after `from_s`.
+fn dive_reversals_in_10_s(samples: &[Sample], from_s: f64) -> usize {
+    let th = 0.1f64.to_radians();
+    let x: Vec<&Sample> = samples.iter().filter(|x| x.t_s >= from_s).collect();
+    let times: Vec<f64> = x
+        .windows(3)
+        .filter(|w| {
+            let a = w[1].delta_d_rad - w[0].delta_d_rad;
+            let b = w[2].delta_d_rad - w[1].delta_d_rad;
+            a.abs() > th && b.abs() > th && a * b < 0.0
+        })
+        .map(|w| w[1].t_s)
+        .collect();
+    (0..times.len())
+        .map(|j| {
+            times[j..]
+                .iter()
+                .take_while(|&&t| t < times[j] + 10.0)
+                .count()
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// The case study with `k_sigma_pitch` scaled by `scale` and the start moved by `nudge_m`.
+fn realistic_variant(scale: f32, nudge_m: f64) -> RunOutput {
+    let mut s = Scenario::case_study().expect("shipped scenario loads");
+    let mut t = s.tuning.unwrap_or(firmware::DEFAULT_TUNING);
+    t.k_sigma_pitch *= scale;
+    s.tuning = Some(t);
+    s.initial.position_ned_m[1] += nudge_m;
+    run_captured(&s).expect("case study runs")
+}
+
 #[test]
-#[ignore = "measured on the realistic case study: 30 dive-rudder rate reversals in one 10 s \
-            window (target <= 3): the 10 Hz step against the saturated dive rudder (20 Hz: 3)"]
+fn realistic_case_study_does_not_chatter_after_the_start_at_neighbouring_settings() {
+    // The dive rudder sawed 30 times in 10 s between 86 and 100 s before the pitch reference
+    // was conditioned on its reach (docs/deviations.md, item 12). After the start-up (15 s)
+    // measured 3 reversals in any 10 s at k_sigma1 0.45 / 0.5 / 0.55 and with a start 1 um
+    // off. The start-up is the ignored test below.
+    for (scale, nudge) in [(1.0, 0.0), (0.9, 0.0), (1.1, 0.0), (1.0, 1e-6)] {
+        let out = realistic_variant(scale, nudge);
+        let after_start = dive_reversals_in_10_s(&out.samples, 15.0);
+        assert!(
+            after_start <= 3,
+            "k_sigma x {scale}, nudge {nudge}: {after_start}"
+        );
+        let (y, z) = out.summary.whole_run().expect("one-leg run");
+        assert!(t(y.time_below_0_5m_s) <= 80.0 && t(z.time_below_0_5m_s) <= 105.0);
+    }
+}
+
+#[test]
+#[ignore = "measured on the realistic case study: 7 dive-rudder rate reversals in one 10 s \
+            window (target <= 3), all between 11 and 13 s as the vehicle reaches 1.25 m/s: \
+            the unsaturated 10 Hz law at low speed, where its gains are largest; after 15 s 3"]
 fn realistic_case_study_has_no_chattering() {
     let s = realistic_case_study_run().summary;
     let a = &s.actuators;

@@ -6,6 +6,7 @@
 //! command equals what the actuator will do and the anti-windup logic sees real saturation.
 
 use crate::math::{clamp, sqrt};
+use crate::model::ActuationParams;
 
 /// Actuator limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,6 +19,18 @@ pub struct ActuatorLimits {
     pub rudder_max_rad: f32,
     /// Rudder slew limit, rad/s.
     pub rudder_rate_radps: f32,
+}
+
+impl ActuatorLimits {
+    /// The limits of a vehicle's actuation parameters.
+    pub fn of_vehicle(a: &ActuationParams) -> Self {
+        Self {
+            thrust_per_rpm2: a.thrust_per_rpm2,
+            rpm_max: a.rpm_max,
+            rudder_max_rad: a.rudder_max_rad,
+            rudder_rate_radps: a.rudder_rate_max_radps,
+        }
+    }
 }
 
 /// Which actuator could not do what was asked.

@@ -13,10 +13,12 @@
 //! integral LOS anti-windup.
 
 use super::allocation::{allocate, ActuatorLimits, Allocation, Saturation};
+use super::conditioning::{condition_pitch, reachable, Bounds};
 use super::reference::SpeedReferenceConfig;
 use super::reference::{AngleReference, AngleReferenceConfig, SpeedReference};
 use super::surge_pitch::{self, SurgePitchInput, SurgePitchState};
 use super::yaw::{self, YawInput};
+use crate::config::AutopilotConfig;
 use crate::gains::schedule::{SCHEDULE_MAX_MPS, SCHEDULE_MIN_MPS};
 use crate::gains::GainSchedule;
 use crate::math::{asin, clamp, sin_cos, wrap_pi};
@@ -55,6 +57,18 @@ pub struct ReferenceLimits {
 }
 
 impl ReferenceLimits {
+    /// The limits of an autopilot configuration.
+    pub fn from_config(cfg: &AutopilotConfig) -> Self {
+        Self {
+            pitch_rate_max_radps: cfg.pitch_rate_max_radps,
+            yaw_rate_max_radps: cfg.yaw_rate_max_radps,
+            pole_reference_speed_mps: cfg.pole_reference_speed_mps,
+            angle_accel_max_radps2: cfg.angle_accel_max_radps2,
+            speed_accel_max_mps2: cfg.speed_accel_max_mps2,
+            min_authority_speed_mps: cfg.min_authority_speed_mps,
+        }
+    }
+
     /// Yaw-rate limit at surge speed `u_mps`: `yaw_rate_max_radps` scaled by
     /// `u / pole_reference_speed_mps` in [0.2, 1], rad/s.
     pub fn yaw_rate_limit_radps(&self, u_mps: f32) -> f32 {
@@ -266,7 +280,28 @@ pub fn step(
         b1_thrust: b1.column(0).into_owned(),
         b_u_thrust: b1.m11,
     };
-    let sp = surge_pitch::step(&gains, t.k_sigma_pitch, &st.surge, &sp_in);
+    let mut sp = surge_pitch::step(&gains, t.k_sigma_pitch, &st.surge, &sp_in);
+    if engaged {
+        // Conditioning (control::conditioning): never ask the dive rudder for more than it
+        // can reach this step; the pitch reference carries the difference.
+        let bounds = Bounds {
+            reach: reachable(
+                st.last_alloc.dive_rudder_rad,
+                c.limits.rudder_max_rad,
+                c.limits.rudder_rate_radps,
+                slew_dt,
+            ),
+            limit: lim,
+            max_rad: c.limits.rudder_max_rad,
+            max_shift: 0.1 * lims.pitch_rate_max_radps * dt,
+            w_slope: w_per_sin,
+        };
+        let conditioned = condition_pitch(&gains, t.k_sigma_pitch, &st.surge, &sp_in, &sp, &bounds);
+        if let Some(k) = conditioned {
+            st.pitch_ref.angle = k.theta_d;
+            sp = k.output;
+        }
+    }
     let psi_d_dot = st.yaw_ref.rate;
     let yaw_in = YawInput {
         v,

@@ -26,25 +26,12 @@ fn config() -> Config {
     )
     .finish(&model64)
     .expect("synthesis");
-    let a = &p.actuation;
     Config {
         model: ControlModel::<f32>::new(&p).expect("model"),
         schedule,
-        limits: ActuatorLimits {
-            thrust_per_rpm2: a.thrust_per_rpm2,
-            rpm_max: a.rpm_max,
-            rudder_max_rad: a.rudder_max_rad,
-            rudder_rate_radps: a.rudder_rate_max_radps,
-        },
+        limits: ActuatorLimits::of_vehicle(&p.actuation),
         gains: t.loop_gains(),
-        references: ReferenceLimits {
-            pitch_rate_max_radps: cfg.pitch_rate_max_radps,
-            yaw_rate_max_radps: cfg.yaw_rate_max_radps,
-            pole_reference_speed_mps: cfg.pole_reference_speed_mps,
-            angle_accel_max_radps2: cfg.angle_accel_max_radps2,
-            speed_accel_max_mps2: cfg.speed_accel_max_mps2,
-            min_authority_speed_mps: cfg.min_authority_speed_mps,
-        },
+        references: ReferenceLimits::from_config(&cfg),
     }
 }
 

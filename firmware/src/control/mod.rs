@@ -1,6 +1,7 @@
 //! Control: reference model, the two sliding-mode controllers, actuator allocation, and the
 //! controller step that runs them ([`controller::step`]).
 pub mod allocation;
+pub mod conditioning;
 pub mod controller;
 pub mod reference;
 pub mod surge_pitch;

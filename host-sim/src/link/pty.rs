@@ -1,13 +1,14 @@
-//! The firmware on QEMU's emulated Cortex-M4F board (`qemu-system-arm -M mps2-an386`), reached
-//! through a pseudo-terminal.
+//! The firmware on a QEMU-emulated Cortex-M4F board ([`Machine`]: `mps2-an386` by default,
+//! or `b-l475e-iot01a`), reached through a pseudo-terminal.
 //!
 //! # Design
-//! - **Start-up.** [`PtyLink::spawn`] starts QEMU with UART0 on a new pty (`-serial pty`) and
-//!   semihosting on (the board's log lines and its exit status), reads QEMU's "char device
-//!   redirected to /dev/pts/N" line, opens that pty, and waits for the board's ready line
-//!   ([`READY_LINE`]) before returning, so the first request does not race the board's boot
-//!   (gain synthesis). QEMU sets the pty to raw mode itself (`qemu_openpty_raw`), so no
-//!   termios call is needed and std suffices.
+//! - **Start-up.** [`PtyLink::spawn`] starts QEMU with the board's serial port on a new pty
+//!   (`-serial pty`; semihosting on for mps2-an386: the board's log lines and its exit
+//!   status), reads QEMU's "char device redirected to /dev/pts/N" line, opens that pty, and
+//!   waits until the board is ready before returning, so the first request does not race the
+//!   board's boot (gain synthesis): the ready line ([`READY_LINE`]) on mps2-an386, the first
+//!   answered heartbeat on b-l475e-iot01a ([`crate::link::machine`]). QEMU sets the pty to raw
+//!   mode itself (`qemu_openpty_raw`), so no termios call is needed and std suffices.
 //! - **Receive.** [`crate::link::stream::StreamRx`] (shared with the serial-port link): a
 //!   reader thread on the pty, bursts ended by [`IDLE_GAP`], and a check every
 //!   [`EXIT_POLL`] that QEMU is alive, so a dead QEMU is noticed even if the pty stays quiet.
@@ -16,13 +17,15 @@
 //!   `recv` and `send` then return [`LinkError::Closed`] naming QEMU's exit status and the
 //!   tail of its console output.
 //! - **Stop.** Dropping the link waits up to [`PtyOptions::exit_grace`] (default
-//!   [`EXIT_GRACE`]) for QEMU to exit by itself (the board exits through semihosting after a
-//!   Shutdown command), then kills it.
+//!   [`EXIT_GRACE`]) for QEMU to exit by itself (the mps2-an386 board exits through
+//!   semihosting after a Shutdown command), then kills it; a machine without semihosting is
+//!   killed at once.
 //!
 //! A Unix socket (`-serial unix:`) would avoid QEMU's pty reconnect poll (QEMU notices a newly
 //! opened pty within up to 1 s; the heartbeat timeout covers it), but the pty is what a real
 //! serial port looks like to host-sim, which is the point of this link.
 
+use crate::link::machine::{probe_heartbeat, Machine};
 use crate::link::stream::StreamRx;
 pub use crate::link::stream::EXIT_POLL;
 use crate::link::{Link, LinkError};
@@ -51,6 +54,8 @@ const CONSOLE_KEEP: usize = 4096;
 pub struct PtyOptions {
     /// QEMU executable; default `qemu-system-arm` (looked up on PATH).
     pub qemu: OsString,
+    /// The emulated board; default [`Machine::Mps2An386`].
+    pub machine: Machine,
     /// Longest wait for the pty line and the board's ready line; default 10 s.
     pub startup_timeout: Duration,
     /// Further QEMU arguments, e.g. `-icount shift=0,align=off,sleep=off` for the step cost
@@ -66,6 +71,7 @@ impl Default for PtyOptions {
     fn default() -> Self {
         Self {
             qemu: "qemu-system-arm".into(),
+            machine: Machine::default(),
             startup_timeout: Duration::from_secs(10),
             extra_args: Vec::new(),
             exit_grace: EXIT_GRACE,
@@ -82,6 +88,8 @@ pub struct PtyLink {
     pty_path: PathBuf,
     closed: Option<String>,
     exit_grace: Duration,
+    machine: Machine,
+    ready_after: Duration,
 }
 
 impl std::fmt::Debug for PtyLink {
@@ -135,15 +143,17 @@ impl PtyLink {
 
     /// Starts QEMU on `firmware` and waits until the board is ready (module docs).
     pub fn spawn_with(firmware: &Path, opts: &PtyOptions) -> Result<Self, LinkError> {
+        let machine = opts.machine;
         if !firmware.is_file() {
             return Err(LinkError::Closed(format!(
-                "board firmware {} not found (build it with `cargo board`)",
-                firmware.display()
+                "board firmware {} not found (build it with `{}`)",
+                firmware.display(),
+                machine.build_command()
             )));
         }
+        let spawned = Instant::now();
         let mut child = Command::new(&opts.qemu)
-            .args(["-M", "mps2-an386", "-display", "none", "-monitor", "none"])
-            .args(["-semihosting-config", "enable=on,target=native"])
+            .args(machine.qemu_args())
             .args(&opts.extra_args)
             .args(["-serial", "pty", "-kernel"])
             .arg(firmware)
@@ -208,7 +218,12 @@ impl PtyLink {
                 }
                 pty_path = Some(path);
             }
-            ready = line.contains(READY_LINE);
+            // Without semihosting the pty line is the last QEMU prints; the probe follows.
+            ready = if machine.semihosting() {
+                line.contains(READY_LINE)
+            } else {
+                port.is_some()
+            };
         }
         let (Some(port), Some(pty_path)) = (port, pty_path) else {
             let _ = child.kill();
@@ -218,7 +233,31 @@ impl PtyLink {
             ));
         };
 
-        let rx = StreamRx::spawn(port.try_clone()?, "pty", IDLE_GAP);
+        let mut rx = StreamRx::spawn(port.try_clone()?, "pty", IDLE_GAP);
+        let mut port = port;
+        let mut ready_after = spawned.elapsed();
+        if !machine.semihosting() {
+            let mut alive = || match child.try_wait() {
+                Ok(None) => None,
+                Ok(Some(status)) => Some(format!("exit {status}")),
+                Err(e) => Some(format!("cannot query QEMU's status: {e}")),
+            };
+            match probe_heartbeat(&mut port, &mut rx, deadline, &mut alive) {
+                Ok(answered) => ready_after = answered.duration_since(spawned),
+                Err(why) => {
+                    let status = child.try_wait().ok().flatten();
+                    let what = format!(
+                        "start-up on {}: {why} within {:?}",
+                        machine.name(),
+                        opts.startup_timeout
+                    );
+                    let e = closed_message(&mut child, status, &console, &what);
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    return Err(LinkError::Closed(e));
+                }
+            }
+        }
         Ok(Self {
             child,
             port,
@@ -226,8 +265,26 @@ impl PtyLink {
             console,
             pty_path,
             closed: None,
-            exit_grace: opts.exit_grace,
+            exit_grace: if machine.semihosting() {
+                opts.exit_grace
+            } else {
+                Duration::ZERO
+            },
+            machine,
+            ready_after,
         })
+    }
+
+    /// The emulated board.
+    pub fn machine(&self) -> Machine {
+        self.machine
+    }
+
+    /// Wall time from starting QEMU until the board was ready: its ready line (mps2-an386) or
+    /// its first answered heartbeat (b-l475e-iot01a; module docs of [`crate::link::machine`]).
+    /// Includes QEMU's own start-up and its pty connect poll (up to 1 s, module docs).
+    pub fn ready_after(&self) -> Duration {
+        self.ready_after
     }
 
     /// QEMU's process id (tests kill it to check that the host notices).

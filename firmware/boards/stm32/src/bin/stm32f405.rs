@@ -1,0 +1,33 @@
+//! The autopilot firmware on an STM32F405RG board: the shared loop (`app`, `usart`) on
+//! the chip module `f405` (clocks, pins, PWM timer, link USART, watchdog).
+#![no_std]
+#![no_main]
+#![deny(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
+
+#[path = "../app.rs"]
+mod app;
+#[path = "../f405.rs"]
+mod chip;
+#[path = "../usart.rs"]
+mod usart;
+
+use core::panic::PanicInfo;
+
+use cortex_m_rt::entry;
+
+#[entry]
+fn main() -> ! {
+    app::run::<chip::F405>()
+}
+
+#[panic_handler]
+fn panic(_info: &PanicInfo) -> ! {
+    // No message: there is no console on this board, and formatting `PanicInfo` pulls
+    // core::fmt into the image. A debugger shows where.
+    app::halt::<chip::F405>()
+}
