@@ -92,7 +92,7 @@ pub struct Bounds {
 
 /// Conditions the pitch reference of `i` (module doc): `None` when `out` (the law at `i`)
 /// already asks for a dive-rudder deflection in `b.reach`, or when the reference cannot move
-/// it there (sensitivity below [`MIN_SENSITIVITY`] or not finite).
+/// it there (sensitivity below `MIN_SENSITIVITY` or not finite).
 pub fn condition_pitch(
     gains: &ScheduledGains,
     k_sigma: f32,
