@@ -70,7 +70,6 @@ struct GuidanceState {
 pub struct Autopilot {
     cfg: AutopilotConfig,
     params: VehicleParams,
-    model64: ControlModel<f64>,
     tuning: ControllerTuning,
     /// An accepted tuning whose gain table is being synthesised (the second buffer).
     pending: Option<tuning::Pending>,
@@ -112,12 +111,10 @@ impl Autopilot {
         params.validate().map_err(AutopilotError::Vehicle)?;
         let model = ControlModel::<f32>::new(&params)
             .map_err(|_| AutopilotError::Vehicle(ParamError::MassNotPositiveDefinite))?;
-        let model64 = ControlModel::<f64>::new(&params)
-            .map_err(|_| AutopilotError::Vehicle(ParamError::MassNotPositiveDefinite))?;
         let domain = wire::tuning(&tuning);
         validate_tuning(&domain, cfg.loop_period_s).map_err(AutopilotError::Tuning)?;
         let schedule = tuning::builder(&domain, &cfg)
-            .finish(&model64)
+            .finish(&model)
             .map_err(AutopilotError::Synthesis)?;
         let control = controller::Config {
             model,
@@ -129,7 +126,6 @@ impl Autopilot {
         Ok(Self {
             cfg,
             params,
-            model64,
             tuning,
             pending: None,
             supervisor: Supervisor::new(cfg),

@@ -7,7 +7,7 @@
 //! before the ack or nack, as before. Then:
 //! - While the controller drives the vehicle (Tracking, Failsafe, which may recover or run the
 //!   `Surface` ascent), the gain table is synthesised into a second buffer ([`Pending`]), one
-//!   node (one f64 synthesis at one scheduling speed) per [`Autopilot::synthesis_slice`] call.
+//!   node (one f32 synthesis at one scheduling speed) per [`Autopilot::synthesis_slice`] call.
 //!   A board calls it from its main loop between frames; a step never runs synthesis. The
 //!   first step after the last slice swaps the new gains, loop gains and tuning in at its
 //!   start, so one step never mixes two tunings. Until then the previous gains act, and
@@ -52,10 +52,7 @@ pub enum GainsProgress {
 
 /// The slice-wise synthesis of `t` with the configuration's thrust weight and pole scaling.
 pub(super) fn builder(t: &Tuning, cfg: &AutopilotConfig) -> ScheduleBuilder {
-    ScheduleBuilder::new(
-        t.synthesis(cfg.thrust_weight),
-        f64::from(cfg.pole_reference_speed_mps),
-    )
+    ScheduleBuilder::new(t.synthesis(cfg.thrust_weight), cfg.pole_reference_speed_mps)
 }
 
 impl Autopilot {
@@ -71,7 +68,7 @@ impl Autopilot {
         let Some(p) = self.pending.as_mut() else {
             return GainsProgress::InForce;
         };
-        match p.builder.slice(&self.model64) {
+        match p.builder.slice(&self.control.model) {
             Ok(true) => GainsProgress::Ready,
             Ok(false) => GainsProgress::Working,
             Err(e) => {
@@ -99,7 +96,7 @@ impl Autopilot {
     /// the previous gains).
     pub(super) fn finish_pending_gains(&mut self) {
         if let Some(p) = self.pending.take() {
-            if let Ok(table) = p.builder.finish(&self.model64) {
+            if let Ok(table) = p.builder.finish(&self.control.model) {
                 self.control.schedule = table;
                 self.control.gains = p.gains;
                 self.tuning = p.wire;
@@ -112,7 +109,7 @@ impl Autopilot {
         let domain = wire::tuning(t);
         validate_tuning(&domain, self.cfg.loop_period_s)?;
         let b = builder(&domain, &self.cfg);
-        check_tuning(&domain.synthesis(self.cfg.thrust_weight))?;
+        check_tuning(&domain.synthesis::<f32>(self.cfg.thrust_weight))?;
         let p = Pending {
             builder: b,
             gains: domain.loop_gains(),
@@ -122,7 +119,7 @@ impl Autopilot {
             self.pending = Some(p);
         } else {
             self.pending = None;
-            self.control.schedule = p.builder.finish(&self.model64)?;
+            self.control.schedule = p.builder.finish(&self.control.model)?;
             self.control.gains = p.gains;
             self.tuning = p.wire;
         }

@@ -133,10 +133,12 @@ pub fn char_poly<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> [
     let mut mk = SMatrix::<T, N, N>::zeros();
     let ident = SMatrix::<T, N, N>::identity();
     let mut coef = T::one();
+    // k as a `T`, counted up (exact: small integers), so no f64 conversion reaches an f32 image.
+    let mut kk = T::zero();
     for k in 1..=N {
         mk = a * mk + ident * coef;
         let am = a * mk;
-        let kk: T = nalgebra::convert(k as f64);
+        kk += T::one();
         coef = -am.trace() / kk;
         if let Some(slot) = c.get_mut(N - k) {
             *slot = coef;

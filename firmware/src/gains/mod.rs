@@ -6,6 +6,8 @@ pub mod schedule;
 pub mod synthesis;
 pub mod tuning;
 
-pub use schedule::{GainSchedule, ScheduleBuilder, ScheduledGains, SCHEDULE_SPEEDS_MPS};
+pub use schedule::{
+    GainSchedule, ScheduleBuilder, ScheduledGains, SynthesisScalar, SCHEDULE_SPEEDS_MPS,
+};
 pub use synthesis::{check_tuning, synthesize, SubsystemGains, SynthesisError, SynthesisTuning};
 pub use tuning::{tuning_ranges, validate_tuning, Interval, Tuning, TuningError, TuningField};

@@ -2,15 +2,21 @@
 //!
 //! # Design
 //! The fin force scales with `u|u|`, so one gain set cannot serve 0.5 m/s and 3 m/s. Synthesis
-//! runs once per node of [`SCHEDULE_SPEEDS_MPS`] (in f64, at start-up or on a parameter
-//! change); the step only interpolates linearly between the two nodes around the scheduling
+//! runs once per node of [`SCHEDULE_SPEEDS_MPS`] (at start-up or on a parameter change); the
+//! step only interpolates linearly between the two nodes around the scheduling
 //! speed (clamped to the table). Interpolated `h` no longer satisfies `A_c^T h = 0` exactly
 //! between nodes (nor does `h1_a1c` match the interpolated loop exactly); the residual is
 //! second order in the node spacing and is absorbed by `k_sigma` (measured in the tests).
+//!
+//! The table is generic over the synthesis scalar `T` and rounds to the loop's f32. The
+//! firmware synthesises in f32 on the loop's own f32 control model (no f64 arithmetic in the
+//! image: the Cortex-M4F does f64 in software); the tests also build it in f64 and check the
+//! f32 table against that recomputation (`firmware/tests/synthesis_f32.rs`: placed poles, the
+//! zero eigenvalue of the sliding surfaces, the gains node by node).
 
 use super::synthesis::{synthesize, SubsystemGains, SynthesisError, SynthesisTuning};
 use crate::model::ControlModel;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{RealField, SMatrix, SVector};
 
 /// Scheduling speeds (m/s) at which gains are synthesised.
 pub const SCHEDULE_SPEEDS_MPS: [f32; 6] = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0];
@@ -28,9 +34,37 @@ pub struct GainSchedule {
     nodes: [ScheduledGains; SCHEDULE_SPEEDS_MPS.len()],
 }
 
-/// Rounds f64 synthesis results to the loop's f32 (nearest; finiteness was checked).
-fn to_f32(g: &SubsystemGains<f64>) -> ScheduledGains {
-    let c = |x: f64| -> f32 { nalgebra::convert(x) };
+/// A scalar synthesis can run in: f32 (the firmware) or f64 (the tests' recomputation).
+pub trait SynthesisScalar: RealField + Copy {
+    /// `x` in this scalar (exact).
+    fn of_f32(x: f32) -> Self;
+    /// Rounded to the nearest f32 (the identity for f32).
+    fn round_f32(self) -> f32;
+}
+
+impl SynthesisScalar for f32 {
+    fn of_f32(x: f32) -> Self {
+        x
+    }
+    fn round_f32(self) -> f32 {
+        self
+    }
+}
+
+impl SynthesisScalar for f64 {
+    fn of_f32(x: f32) -> Self {
+        f64::from(x)
+    }
+    fn round_f32(self) -> f32 {
+        // Nearest f32 (nalgebra's conversion, as before): the gains are finite (checked) and
+        // far inside f32's range.
+        nalgebra::convert(self)
+    }
+}
+
+/// Rounds synthesis results to the loop's f32 (nearest; exact for f32; finiteness was checked).
+fn to_f32<T: SynthesisScalar>(g: &SubsystemGains<T>) -> ScheduledGains {
+    let c = |x: T| -> f32 { x.round_f32() };
     SubsystemGains {
         k1: g.k1.map(c),
         h1: g.h1.map(c),
@@ -55,14 +89,14 @@ const ZERO_GAINS: ScheduledGains = SubsystemGains {
 
 /// The f32 gains of one node at speed `u` (m/s): the requested poles times `pole_scale(u)`,
 /// unscaled for a paper-form model ([`GainSchedule::synthesize`]).
-fn synthesize_node(
-    model: &ControlModel<f64>,
-    tuning: &SynthesisTuning<f64>,
-    u: f64,
-    pole_scale: impl Fn(f64) -> f64,
+fn synthesize_node<T: SynthesisScalar>(
+    model: &ControlModel<T>,
+    tuning: &SynthesisTuning<T>,
+    u: T,
+    pole_scale: impl Fn(T) -> T,
 ) -> Result<ScheduledGains, SynthesisError> {
     let s = if model.is_paper_form() {
-        1.0
+        T::one()
     } else {
         pole_scale(u)
     };
@@ -89,18 +123,18 @@ fn lerp_gains(a: &ScheduledGains, b: &ScheduledGains, t: f32) -> ScheduledGains 
 }
 
 impl GainSchedule {
-    /// Synthesises every node in f64. `pole_scale(u)` multiplies the requested poles at speed
+    /// Synthesises every node in `T`. `pole_scale(u)` multiplies the requested poles at speed
     /// `u` (see `control` for why the bandwidth is reduced at low speed). A paper-form model
     /// ([`ControlModel::is_paper_form`]) has the same coefficients at every speed and gets the
     /// requested poles unscaled at every node: the paper's one constant gain set.
-    pub fn synthesize(
-        model: &ControlModel<f64>,
-        tuning: &SynthesisTuning<f64>,
-        pole_scale: impl Fn(f64) -> f64,
+    pub fn synthesize<T: SynthesisScalar>(
+        model: &ControlModel<T>,
+        tuning: &SynthesisTuning<T>,
+        pole_scale: impl Fn(T) -> T,
     ) -> Result<Self, SynthesisError> {
         let mut nodes = [ZERO_GAINS; SCHEDULE_SPEEDS_MPS.len()];
         for (node, &u) in nodes.iter_mut().zip(SCHEDULE_SPEEDS_MPS.iter()) {
-            *node = synthesize_node(model, tuning, f64::from(u), &pole_scale)?;
+            *node = synthesize_node(model, tuning, T::of_f32(u), &pole_scale)?;
         }
         Ok(Self { nodes })
     }
@@ -129,25 +163,27 @@ impl GainSchedule {
 }
 
 /// A gain table synthesised one node per [`ScheduleBuilder::slice`] call: a bounded piece of
-/// work (one f64 synthesis at one speed) that a board runs between steps, so that a parameter
+/// work (one synthesis at one speed, in `T`: f32 in the firmware) that a board runs between steps, so that a parameter
 /// upload never delays a step by the whole synthesis (docs/design.md, Parameter uploads). The
 /// poles are scaled by `min(u / pole_reference_speed, 1)` at node speed `u`, as the
 /// autopilot's start-up synthesis does; the finished table equals
 /// [`GainSchedule::synthesize`]'s bit for bit.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ScheduleBuilder {
-    tuning: SynthesisTuning<f64>,
-    pole_reference_speed_mps: f64,
+pub struct ScheduleBuilder<T: SynthesisScalar = f32> {
+    tuning: SynthesisTuning<T>,
+    pole_reference_speed_mps: T,
     next: usize,
     nodes: [ScheduledGains; SCHEDULE_SPEEDS_MPS.len()],
 }
 
 impl ScheduleBuilder {
-    /// Slices of a whole table (one per scheduling speed).
+    /// Slices of a whole table (one per scheduling speed), in any scalar.
     pub const SLICES: usize = SCHEDULE_SPEEDS_MPS.len();
+}
 
+impl<T: SynthesisScalar> ScheduleBuilder<T> {
     /// A table to build for `tuning`, poles scaled below `pole_reference_speed_mps` (> 0).
-    pub fn new(tuning: SynthesisTuning<f64>, pole_reference_speed_mps: f64) -> Self {
+    pub fn new(tuning: SynthesisTuning<T>, pole_reference_speed_mps: T) -> Self {
         Self {
             tuning,
             pole_reference_speed_mps,
@@ -157,21 +193,21 @@ impl ScheduleBuilder {
     }
 
     /// The pole scale at speed `u`.
-    fn pole_scale(&self, u: f64) -> f64 {
-        (u / self.pole_reference_speed_mps).min(1.0)
+    fn pole_scale(&self, u: T) -> T {
+        (u / self.pole_reference_speed_mps).min(T::one())
     }
 
     /// True once every node is synthesised.
     pub fn is_complete(&self) -> bool {
-        self.next >= Self::SLICES
+        self.next >= ScheduleBuilder::SLICES
     }
 
     /// Synthesises the next node; `Ok(true)` once the table is complete (and from then on).
-    pub fn slice(&mut self, model: &ControlModel<f64>) -> Result<bool, SynthesisError> {
+    pub fn slice(&mut self, model: &ControlModel<T>) -> Result<bool, SynthesisError> {
         let Some(&u) = SCHEDULE_SPEEDS_MPS.get(self.next) else {
             return Ok(true);
         };
-        let u = f64::from(u);
+        let u = T::of_f32(u);
         let gains = synthesize_node(model, &self.tuning, u, |u| self.pole_scale(u))?;
         if let Some(node) = self.nodes.get_mut(self.next) {
             *node = gains;
@@ -190,7 +226,7 @@ impl ScheduleBuilder {
     }
 
     /// Runs the remaining slices at once and returns the table.
-    pub fn finish(mut self, model: &ControlModel<f64>) -> Result<GainSchedule, SynthesisError> {
+    pub fn finish(mut self, model: &ControlModel<T>) -> Result<GainSchedule, SynthesisError> {
         while !self.slice(model)? {}
         Ok(GainSchedule { nodes: self.nodes })
     }

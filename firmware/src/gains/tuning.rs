@@ -17,6 +17,7 @@
 //! any non-finite value (`NonFinite`), then any pole that is not negative (`UnstablePoles`),
 //! then any value outside its interval (`BadGain`).
 
+use super::schedule::SynthesisScalar;
 use super::synthesis::SynthesisTuning;
 use crate::control::LoopGains;
 use core::fmt;
@@ -55,13 +56,14 @@ impl Tuning {
         }
     }
 
-    /// The f64 synthesis settings of this tuning with thrust weight `thrust_weight`.
-    pub fn synthesis(&self, thrust_weight: f32) -> SynthesisTuning<f64> {
+    /// The synthesis settings of this tuning with thrust weight `thrust_weight`, in `T` (f32 in
+    /// the firmware, f64 for the tests' recomputation; exact either way).
+    pub fn synthesis<T: SynthesisScalar>(&self, thrust_weight: f32) -> SynthesisTuning<T> {
         SynthesisTuning {
-            surge_pitch_poles: self.surge_pitch_poles.map(f64::from),
-            yaw_poles: self.yaw_poles.map(f64::from),
-            thrust_weight: f64::from(thrust_weight),
-            k_sigma_pitch: f64::from(self.k_sigma_pitch),
+            surge_pitch_poles: self.surge_pitch_poles.map(T::of_f32),
+            yaw_poles: self.yaw_poles.map(T::of_f32),
+            thrust_weight: T::of_f32(thrust_weight),
+            k_sigma_pitch: T::of_f32(self.k_sigma_pitch),
         }
     }
 }

@@ -5,7 +5,7 @@
 //! inputs are documented per function. Each approximation has a documented maximum error over
 //! its whole domain ([`SIN_COS_MAX_ABS_ERROR`], [`ATAN_MAX_ABS_ERROR`], `sqrt` correctly
 //! rounded), asserted against `f64` references in `firmware/tests/fast_math.rs`. Gain
-//! synthesis (`f64`, start-up only) keeps libm through nalgebra.
+//! synthesis (`f32`, start-up and parameter uploads only) keeps libm through nalgebra.
 
 mod atan;
 mod sqrt;

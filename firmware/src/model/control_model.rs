@@ -18,8 +18,9 @@
 //! The loop needs `A(u_s)`, `B(u_s)` and `f` every step, at a scheduling speed that changes
 //! every step. D is affine in `|u_s|` and `u_s` and B_tau affine in `u_s|u_s|`, so
 //! `A(u_s) = A_0 + |u_s| A_abs + u_s A_u` and `B(u_s) = B_0 + u_s|u_s| B_2` exactly, with the
-//! pieces `-M^-1 D_*` and `M^-1 B_tau,*` computed once in f64 when the model is built and
-//! rounded to `T`; the step only scales and adds (CHANGELOG.md, session 4: rebuilding and
+//! pieces `-M^-1 D_*` and `M^-1 B_tau,*` computed once in `T` when the model is built (f32 in
+//! the firmware: no f64 arithmetic in the image, where the Cortex-M4F does f64 in software);
+//! the step only scales and adds (CHANGELOG.md, session 4: rebuilding and
 //! multiplying the 5x5 matrices every step cost ~8,000 instructions on the Cortex-M4F). M, D and
 //! B_tau couple nothing between `(u, w, q)` and `(v, r)`, so the pieces are kept as those two
 //! blocks, and `f`'s speed remainder is `(|u| - |u_s|) A_abs nu + (u - u_s) A_u nu`. This is the
@@ -28,6 +29,7 @@
 //! recomputation at 1,401 speeds (f32: within 1 ulp of each row's size).
 
 use super::{ControlModelForm, VehicleParams};
+use crate::gains::SynthesisScalar;
 
 mod trim;
 use nalgebra::{convert, RealField, SMatrix, SVector};
@@ -100,17 +102,19 @@ fn pick<T: RealField + Copy, const R: usize, const C: usize, const RO: usize, co
     })
 }
 
-impl Premultiplied<f64> {
-    /// The pieces from the defining formula in f64: `A_0 = A(0)`, `A_abs = (A(1) + A(-1)) / 2`,
+impl<T: RealField + Copy> Premultiplied<T> {
+    /// The pieces from the defining formula: `A_0 = A(0)`, `A_abs = (A(1) + A(-1)) / 2`,
     /// `A_u = (A(1) - A(-1)) / 2`, `B_0 = B(0)`, `B_2 = B(1) - B(0)` (exact for D affine in
     /// `|u_s|` and `u_s` and B_tau affine in `u_s|u_s|`, see [`Coeffs::damping_linear`] and
     /// [`Coeffs::actuation`]; the test recomputes A and B at many speeds).
-    fn new(m_inv: &Mat5<f64>, p: &Coeffs<f64>) -> Self {
-        let a = |u: f64| -(m_inv * p.damping_linear(p.lift_speed(u)));
-        let (a_pos, a_neg) = (a(1.0), a(-1.0));
-        let a = [a(0.0), (a_pos + a_neg) * 0.5, (a_pos - a_neg) * 0.5];
-        let b_0 = m_inv * p.actuation(p.lift_speed(0.0));
-        let b = [b_0, m_inv * p.actuation(p.lift_speed(1.0)) - b_0];
+    fn new(m_inv: &Mat5<T>, p: &Coeffs<T>) -> Self {
+        let (zero, one) = (T::zero(), T::one());
+        let half: T = convert(0.5);
+        let a = |u: T| -(m_inv * p.damping_linear(p.lift_speed(u)));
+        let (a_pos, a_neg) = (a(one), a(-one));
+        let a = [a(zero), (a_pos + a_neg) * half, (a_pos - a_neg) * half];
+        let b_0 = m_inv * p.actuation(p.lift_speed(zero));
+        let b = [b_0, m_inv * p.actuation(p.lift_speed(one)) - b_0];
         let (uwq, vr) = ([U, W, Q], [V, R]);
         Self {
             a1: a.map(|a| pick(&a, uwq, uwq)),
@@ -119,19 +123,6 @@ impl Premultiplied<f64> {
             b2: b.map(|b| pick(&b, vr, [2])),
             m_inv1: pick(m_inv, uwq, uwq),
             m_inv2: pick(m_inv, vr, vr),
-        }
-    }
-
-    /// Rounds every piece to `T`.
-    fn cast<T: RealField + Copy>(&self) -> Premultiplied<T> {
-        let c = |x: f64| -> T { convert(x) };
-        Premultiplied {
-            a1: self.a1.map(|m| m.map(c)),
-            b1: self.b1.map(|m| m.map(c)),
-            a2: self.a2.map(|m| m.map(c)),
-            b2: self.b2.map(|m| m.map(c)),
-            m_inv1: self.m_inv1.map(c),
-            m_inv2: self.m_inv2.map(c),
         }
     }
 }
@@ -169,9 +160,9 @@ pub enum ModelError {
     SingularMass,
 }
 
-impl<T: RealField + Copy> Coeffs<T> {
+impl<T: SynthesisScalar> Coeffs<T> {
     fn new(vp: &VehicleParams) -> Self {
-        let c = |x: f32| -> T { convert(f64::from(x)) };
+        let c = T::of_f32;
         let (mp, d) = (&vp.mass, &vp.damping);
         let frozen_at = match vp.control_model {
             ControlModelForm::Realistic => None,
@@ -201,7 +192,9 @@ impl<T: RealField + Copy> Coeffs<T> {
             m66: c(mp.m66),
         }
     }
+}
 
+impl<T: RealField + Copy> Coeffs<T> {
     /// M^-1, from the inverses of its `(u, w, q)` and `(v, r)` blocks (M couples nothing
     /// between them), or `None` if either is singular.
     fn mass_inverse(&self) -> Option<Mat5<T>> {
@@ -273,13 +266,16 @@ impl<T: RealField + Copy> Coeffs<T> {
 
 impl<T: RealField + Copy> ControlModel<T> {
     /// Builds the model from validated vehicle parameters. M^-1 and the premultiplied pieces
-    /// of `A`, `B` and `f` (module doc, "Design") are computed in f64 and rounded to `T`.
-    pub fn new(vp: &VehicleParams) -> Result<Self, ModelError> {
-        let p64 = Coeffs::<f64>::new(vp);
-        let m_inv64 = p64.mass_inverse().ok_or(ModelError::SingularMass)?;
+    /// of `A`, `B` and `f` (module doc, "Design") are computed in `T`.
+    pub fn new(vp: &VehicleParams) -> Result<Self, ModelError>
+    where
+        T: SynthesisScalar,
+    {
+        let p = Coeffs::<T>::new(vp);
+        let m_inv = p.mass_inverse().ok_or(ModelError::SingularMass)?;
         Ok(Self {
-            p: Coeffs::<T>::new(vp),
-            pre: Premultiplied::new(&m_inv64, &p64).cast(),
+            p,
+            pre: Premultiplied::new(&m_inv, &p),
         })
     }
 
@@ -293,7 +289,7 @@ impl<T: RealField + Copy> ControlModel<T> {
         self.p.mass()
     }
 
-    /// M^-1 (computed in f64 when the model was built, rounded to `T`).
+    /// M^-1 (computed when the model was built).
     pub fn mass_inverse(&self) -> Mat5<T> {
         place(&self.pre.m_inv1, &self.pre.m_inv2)
     }

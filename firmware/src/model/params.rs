@@ -253,12 +253,11 @@ impl VehicleParams {
     }
 }
 
-/// Cholesky test for positive definiteness in f64 (the matrix is symmetric by construction).
+/// Cholesky test for positive definiteness (the matrix is symmetric by construction), in f32
+/// like the parameters (no f64 arithmetic in the firmware image).
 fn positive_definite_6(m: &[[f32; 6]; 6]) -> bool {
-    let mat = nalgebra::Matrix6::<f64>::from_fn(|i, j| {
-        m.get(i)
-            .and_then(|row| row.get(j))
-            .map_or(f64::NAN, |v| f64::from(*v))
+    let mat = nalgebra::Matrix6::<f32>::from_fn(|i, j| {
+        m.get(i).and_then(|row| row.get(j)).map_or(f32::NAN, |v| *v)
     });
     mat.iter().all(|v| v.is_finite()) && nalgebra::Cholesky::new(mat).is_some()
 }
