@@ -6,9 +6,14 @@
 //! A damaged frame is dropped and counted by the decoder; the counters reach the host in
 //! telemetry.
 
-use crate::autopilot::{Autopilot, GainsProgress};
+use crate::autopilot::{Autopilot, AutopilotError, GainsProgress};
+use crate::config::AutopilotConfig;
+use crate::model::VehicleParams;
 use embedded_io::Write;
-use protocol::{encode_host_bound, HostBound, VehicleBound, VehicleDecoder, MAX_HOST_BOUND_FRAME};
+use protocol::{
+    encode_host_bound, ControllerTuning, HostBound, VehicleBound, VehicleDecoder,
+    MAX_HOST_BOUND_FRAME,
+};
 
 /// Why a reply could not be sent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,6 +48,23 @@ impl FirmwareLink {
         }
     }
 
+    /// Builds the autopilot ([`Autopilot::new`]) straight into a new link. A board that builds
+    /// its link in a frame of its own (mps2-an386: `boot`) holds one autopilot-sized
+    /// temporary there instead of the two that `new(Autopilot::new(..)?)` takes.
+    pub fn build(
+        params: VehicleParams,
+        cfg: AutopilotConfig,
+        tuning: ControllerTuning,
+    ) -> Result<Self, AutopilotError> {
+        Ok(Self {
+            autopilot: Autopilot::new(params, cfg, tuning)?,
+            decoder: VehicleDecoder::new(),
+            tx: [0; MAX_HOST_BOUND_FRAME],
+            steps: 0,
+            background_used: false,
+        })
+    }
+
     /// Sensor frames handled (autopilot steps run) since construction, wrapping. A board
     /// compares it around [`FirmwareLink::on_bytes`] to attribute that call's work to a sensor
     /// step rather than to an upload or command (the mps2-an386 board's step cost figure).
@@ -63,11 +85,18 @@ impl FirmwareLink {
         out: &mut W,
     ) -> Result<usize, LinkError<W::Error>> {
         let mut handled = 0usize;
-        // The decoded request stays in this slot and is handled in place (`push_into`: the
-        // `VehicleBound` enum is over 500 bytes, and every move of it is a copy of them all).
+        // The decoded request stays in this slot and is handled in place (`feed_into` lends
+        // it: the `VehicleBound` enum is over 500 bytes, and every move of it is a copy of them
+        // all). The decoder takes the chunk up to each delimiter in one call.
         let mut slot = None;
-        for &b in bytes {
-            if let Some(Ok(msg)) = self.decoder.push_into(b, &mut slot) {
+        let mut rest = bytes;
+        while !rest.is_empty() {
+            let (consumed, frame) = self.decoder.feed_into(rest, &mut slot);
+            rest = rest.get(consumed..).unwrap_or(&[]);
+            if consumed == 0 {
+                break; // not reached: a non-empty chunk always advances
+            }
+            if let Some(Ok(msg)) = frame {
                 self.autopilot.set_link_counters(self.decoder.counters());
                 if matches!(msg, VehicleBound::Sensor(_)) {
                     self.steps = self.steps.wrapping_add(1);

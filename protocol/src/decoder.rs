@@ -2,11 +2,17 @@
 //!
 //! # Design
 //!
-//! Bytes are COBS-decoded as they arrive (the `cobs` crate's streaming state machine) into a
-//! buffer of `N` bytes, so `N` is the decoded size of the largest frame (payload + CRC), see
-//! [`VEHICLE_BOUND_DECODE_CAPACITY`] and [`HOST_BOUND_DECODE_CAPACITY`]. Every `0x00` ends a
-//! frame and resets the decoder, which is the resynchronisation rule: whatever happened inside
-//! one frame, the next frame starts clean.
+//! A chunk of received bytes ([`Decoder::feed_into`]; [`Decoder::push_into`] is a chunk of one)
+//! is COBS-decoded in one tight loop, up to the first delimiter, into a buffer of `N` bytes, so
+//! `N` is the decoded size of the largest frame (payload + CRC), see
+//! [`VEHICLE_BOUND_DECODE_CAPACITY`] and [`HOST_BOUND_DECODE_CAPACITY`]. The COBS state (data
+//! bytes left in the current run, whether the run implies a zero) is two fields, so a frame
+//! may arrive in any number of chunks. At the delimiter the CRC-32C of the decoded payload is
+//! one table-driven call over the buffer. (CHANGELOG.md, session 8: the `cobs` crate's
+//! per-byte state machine behind one call per byte cost several thousand instructions per
+//! sensor frame on the Cortex-M4F.) Every `0x00` ends a frame and resets the decoder, which
+//! is the resynchronisation rule: whatever happened inside one frame, the next frame starts
+//! clean.
 //!
 //! At each delimiter the frame is checked in this order, and the first failure is counted in
 //! [`LinkCounters`] (saturating): buffer overflow, COBS validity, length >= 4, CRC-32C over the
@@ -30,7 +36,6 @@
 use core::fmt;
 use core::marker::PhantomData;
 
-use cobs::{DecodeResult, DecoderState};
 use serde::de::DeserializeOwned;
 
 use crate::error::FrameError;
@@ -52,7 +57,12 @@ pub struct Decoder<T, const N: usize> {
     len: usize,
     /// The current frame had more than `N` decoded bytes; the excess was discarded.
     overfull: bool,
-    cobs: DecoderState,
+    /// No byte of a frame seen since the last delimiter (or reset).
+    idle: bool,
+    /// Data bytes left in the current COBS run.
+    run_left: u8,
+    /// The current run was opened by code `0xFF`: no zero follows it.
+    full_run: bool,
     counters: LinkCounters,
     msg: PhantomData<fn() -> T>,
 }
@@ -64,7 +74,9 @@ impl<T: DeserializeOwned, const N: usize> Decoder<T, N> {
             buf: [0; N],
             len: 0,
             overfull: false,
-            cobs: DecoderState::Idle,
+            idle: true,
+            run_left: 0,
+            full_run: false,
             counters: LinkCounters {
                 frames_ok: 0,
                 crc_errors: 0,
@@ -103,24 +115,67 @@ impl<T: DeserializeOwned, const N: usize> Decoder<T, N> {
         byte: u8,
         slot: &'s mut Option<T>,
     ) -> Option<Result<&'s T, FrameError>> {
-        if byte != DELIMITER {
-            // Non-zero bytes never fail in the COBS state machine; they yield a data byte or
-            // are a code byte.
-            if let Ok(DecodeResult::DataContinue(data)) = self.cobs.feed(byte) {
-                self.store(data);
+        self.feed_into(&[byte], slot).1
+    }
+
+    /// [`Self::push_into`] for a chunk: decodes `bytes` up to and including the first
+    /// delimiter (or all of them) and returns how many were consumed (at least one unless
+    /// `bytes` is empty) and, if a frame ended, what [`Self::push_into`] returns for its
+    /// delimiter. Call it again with the rest of the chunk.
+    pub fn feed_into<'s>(
+        &mut self,
+        bytes: &[u8],
+        slot: &'s mut Option<T>,
+    ) -> (usize, Option<Result<&'s T, FrameError>>) {
+        let mut consumed = 0usize;
+        for &byte in bytes {
+            // At most `bytes.len()`, so this cannot overflow.
+            consumed += 1;
+            if byte == DELIMITER {
+                return (consumed, self.end_frame(slot));
             }
-            return None;
+            self.unstuff(byte);
         }
-        // The delimiter also returns the COBS state machine to idle.
-        let cobs = self.cobs.feed(DELIMITER);
+        (consumed, None)
+    }
+
+    /// One non-zero COBS byte: a code byte opens a run (after a run not opened by `0xFF`, the
+    /// zero it stands for is stored first), a data byte is stored.
+    #[inline(always)]
+    fn unstuff(&mut self, byte: u8) {
+        if self.run_left > 0 {
+            self.run_left -= 1;
+            self.store(byte);
+            return;
+        }
+        if self.idle {
+            self.idle = false;
+        } else if !self.full_run {
+            self.store(0);
+        }
+        // `byte` is not zero here.
+        self.run_left = byte.wrapping_sub(1);
+        self.full_run = byte == 0xFF;
+    }
+
+    /// A delimiter: checks the frame (module docs) and resets the decoder.
+    fn end_frame<'s>(&mut self, slot: &'s mut Option<T>) -> Option<Result<&'s T, FrameError>> {
+        let was_idle = core::mem::replace(&mut self.idle, true);
+        // A frame ends well where a run ends.
+        let complete = core::mem::take(&mut self.run_left) == 0;
+        self.full_run = false;
         let len = core::mem::take(&mut self.len);
         let overfull = core::mem::take(&mut self.overfull);
+        if was_idle {
+            return None; // empty frame
+        }
         let body = self.buf.get(..len).unwrap_or(&[]);
-        let checked = match cobs {
-            Ok(DecodeResult::NoData) => return None, // empty frame
-            _ if overfull => Err(FrameError::DecodeOverfull { capacity: N }),
-            Ok(DecodeResult::DataComplete) => decode_body(body, slot),
-            _ => Err(FrameError::DecodeCobs { decoded_len: len }),
+        let checked = if overfull {
+            Err(FrameError::DecodeOverfull { capacity: N })
+        } else if complete {
+            decode_body(body, slot)
+        } else {
+            Err(FrameError::DecodeCobs { decoded_len: len })
         };
         if let Err(error) = checked {
             count_error(&mut self.counters, error);
@@ -150,16 +205,19 @@ impl<T: DeserializeOwned, const N: usize> Decoder<T, N> {
 
     /// True while bytes of an unfinished frame are buffered (no delimiter seen yet).
     pub fn is_mid_frame(&self) -> bool {
-        !matches!(self.cobs, DecoderState::Idle)
+        !self.idle
     }
 
     /// Drops the unfinished frame, if any (e.g. after a link reset). Counters are kept.
     pub fn reset(&mut self) {
         self.len = 0;
         self.overfull = false;
-        self.cobs = DecoderState::Idle;
+        self.idle = true;
+        self.run_left = 0;
+        self.full_run = false;
     }
 
+    #[inline(always)]
     fn store(&mut self, data: u8) {
         match self.buf.get_mut(self.len) {
             Some(slot) => {
@@ -206,10 +264,15 @@ impl<T: DeserializeOwned, const N: usize> Iterator for Frames<'_, '_, T, N> {
     type Item = Result<T, FrameError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        while let Some((&byte, rest)) = self.rest.split_first() {
-            self.rest = rest;
-            if let Some(item) = self.decoder.push(byte) {
-                return Some(item);
+        let mut slot = None;
+        while !self.rest.is_empty() {
+            let (n, item) = self.decoder.feed_into(self.rest, &mut slot);
+            let item = item.map(|r| r.map(|_| ()));
+            self.rest = self.rest.get(n..).unwrap_or(&[]);
+            match item {
+                Some(Ok(())) => return slot.take().map(Ok),
+                Some(Err(error)) => return Some(Err(error)),
+                None => {}
             }
         }
         None
@@ -322,6 +385,137 @@ mod tests {
         let (one, two) = (Some(HostBound::Ack(1)), Some(HostBound::Ack(2)));
         assert_eq!(acks, [one.clone(), None, one, two]);
         assert_eq!(in_place.counters(), by_value.counters());
+    }
+
+    /// The decoder before `feed_into`, as the reference: the `cobs` crate's streaming state
+    /// machine fed one byte per call, the same checks at the delimiter.
+    struct Reference<const N: usize> {
+        buf: [u8; N],
+        len: usize,
+        overfull: bool,
+        cobs: cobs::DecoderState,
+        counters: LinkCounters,
+    }
+
+    impl<const N: usize> Reference<N> {
+        fn new() -> Self {
+            Self {
+                buf: [0; N],
+                len: 0,
+                overfull: false,
+                cobs: cobs::DecoderState::Idle,
+                counters: LinkCounters::default(),
+            }
+        }
+
+        fn push(&mut self, byte: u8) -> Option<Result<HostBound, FrameError>> {
+            use cobs::DecodeResult;
+            if byte != DELIMITER {
+                if let Ok(DecodeResult::DataContinue(data)) = self.cobs.feed(byte) {
+                    match self.buf.get_mut(self.len) {
+                        Some(s) => {
+                            *s = data;
+                            self.len += 1;
+                        }
+                        None => self.overfull = true,
+                    }
+                }
+                return None;
+            }
+            let cobs = self.cobs.feed(DELIMITER);
+            let len = std::mem::take(&mut self.len);
+            let overfull = std::mem::take(&mut self.overfull);
+            let body = &self.buf[..len];
+            let mut slot = None;
+            let checked = match cobs {
+                Ok(DecodeResult::NoData) => return None,
+                _ if overfull => Err(FrameError::DecodeOverfull { capacity: N }),
+                Ok(DecodeResult::DataComplete) => decode_body(body, &mut slot),
+                _ => Err(FrameError::DecodeCobs { decoded_len: len }),
+            };
+            if let Err(error) = checked {
+                count_error(&mut self.counters, error);
+                if !recover_run_in(body, &mut slot) {
+                    return Some(Err(error));
+                }
+            }
+            self.counters.frames_ok = self.counters.frames_ok.saturating_add(1);
+            slot.map(Ok)
+        }
+    }
+
+    /// Pseudo-random streams of good, damaged (flipped, dropped or inserted bytes, lost
+    /// delimiters), `0xFF`-heavy and junk frames, fed in chunks of every size from 1 to 97:
+    /// every outcome and the counters equal the reference's, at two capacities.
+    fn equals_reference<const N: usize>(cases: u32) {
+        let mut seed = 11u32;
+        let mut next = move || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            seed >> 8
+        };
+        for case in 0..cases {
+            let mut stream = Vec::new();
+            for _ in 0..next() % 6 {
+                let mut f = match next() % 4 {
+                    0 => frame(&HostBound::Ack(next())),
+                    1 => {
+                        let n = (next() % 600) as usize;
+                        (0..n)
+                            .map(|_| {
+                                if next() % 3 == 0 {
+                                    0xFF
+                                } else {
+                                    1 + (next() % 255) as u8
+                                }
+                            })
+                            .collect()
+                    }
+                    2 => (0..next() % 40).map(|_| (next() % 4) as u8).collect(),
+                    _ => {
+                        let mut f = frame(&HostBound::Nack {
+                            seq: next(),
+                            reason: crate::messages::NackReason::NonFinite,
+                        });
+                        f.pop();
+                        f
+                    }
+                };
+                match next() % 5 {
+                    0 if !f.is_empty() => {
+                        let i = (next() as usize) % f.len();
+                        f[i] ^= 1u8 << (next() % 8);
+                    }
+                    1 if !f.is_empty() => {
+                        let i = (next() as usize) % f.len();
+                        f.remove(i);
+                    }
+                    2 => f.insert(0, (next() % 256) as u8),
+                    _ => {}
+                }
+                if next() % 4 == 0 {
+                    f.push(0);
+                }
+                stream.extend(f);
+            }
+            stream.push(0);
+            let mut reference = Reference::<N>::new();
+            let want: Vec<_> = stream.iter().filter_map(|&b| reference.push(b)).collect();
+            let mut d = Decoder::<HostBound, N>::new();
+            let chunk = 1 + (case % 97) as usize;
+            let mut got = Vec::new();
+            for part in stream.chunks(chunk) {
+                got.extend(d.feed(part));
+            }
+            assert_eq!(got, want, "case {case}: {stream:?}");
+            assert_eq!(d.counters(), reference.counters, "case {case}");
+            assert!(!d.is_mid_frame());
+        }
+    }
+
+    #[test]
+    fn chunked_decoding_equals_the_per_byte_reference() {
+        equals_reference::<HOST_BOUND_DECODE_CAPACITY>(4000);
+        equals_reference::<12>(4000);
     }
 
     #[test]

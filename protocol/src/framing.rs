@@ -2,12 +2,18 @@
 //!
 //! # Design
 //!
-//! The frame is built in one pass by stacking postcard flavors:
-//! `Crc(Cobs(TxSlice(buf)))`. The CRC flavor digests every payload byte and appends the CRC
-//! little-endian; the COBS flavor stuffs payload and CRC and appends the delimiter. No
-//! intermediate buffer is needed, so the vehicle encodes straight into its UART transmit buffer.
-//! `TxSlice` is postcard's `Slice` storage without its panicking index (see its docs), so
-//! encoding has no panic path (`cargo nopanic` proves it at link time).
+//! The frame is built in one pass by one postcard flavor, [`FrameWriter`]: postcard hands it
+//! each serialised field as a slice; the writer digests the slice into the CRC (one
+//! `Digest::update` per field) and COBS-stuffs it straight into the output buffer in a tight
+//! loop (a run's code byte is back-patched when the run ends); `finalize` stuffs the CRC,
+//! little-endian, and appends the delimiter. No intermediate buffer is needed, so the vehicle
+//! encodes straight into its UART transmit buffer, and every access is checked (`get_mut`), so
+//! encoding has no panic path (`cargo nopanic` proves it at link time). The bytes are those of
+//! postcard's `Crc` and `Cobs` flavors stacked (golden tests, and a test against that stack
+//! here): a run that reaches 254 data bytes is closed with code `0xFF` and a new run opened at
+//! once, so data ending exactly there gets a closing `0x01` code (CHANGELOG.md, session 8:
+//! postcard's COBS flavor worked a byte at a time through a state machine and three flavor
+//! layers).
 //!
 //! The CRC is CRC-32C (Castagnoli, `crc::CRC_32_ISCSI`: polynomial `0x1EDC6F41`, reflected,
 //! init and xor-out `0xFFFFFFFF`, check value `0xE3069283`). It is chosen over the Ethernet
@@ -15,10 +21,8 @@
 //! covers the largest 535-byte body, against HD 5 above 268 bits for the Ethernet polynomial;
 //! Koopman, "32-Bit Cyclic Redundancy Codes for Internet Applications", DSN 2002).
 
-use core::ops::{Index, IndexMut};
-
 use crc::{Crc, CRC_32_ISCSI};
-use postcard::ser_flavors::{Cobs, Flavor};
+use postcard::ser_flavors::Flavor;
 use serde::Serialize;
 
 use crate::error::FrameError;
@@ -46,75 +50,43 @@ where
         postcard::Error::SerializeBufferFull => FrameError::EncodeBufferFull { buffer_len },
         _ => FrameError::EncodeSerialize,
     };
-    let cobs = Cobs::try_new(TxSlice::new(buf)).map_err(map)?;
-    let crc = Crc32c {
-        inner: cobs,
-        digest: CRC32C.digest(),
-    };
-    let frame = postcard::serialize_with_flavor(msg, crc).map_err(map)?;
+    let writer = FrameWriter::new(buf).map_err(map)?;
+    let frame = postcard::serialize_with_flavor(msg, writer).map_err(map)?;
     Ok(frame)
 }
 
-/// postcard's `CrcModifier` for CRC-32C with `try_extend`: postcard hands a multi-byte field
-/// (an `f32`, a varint) over as one slice, and `CrcModifier` digests it a byte at a time, one
-/// `Digest::update` call each; here it is one call per field (CHANGELOG.md, session 4: the transmit
-/// path's CRC per byte). The bytes out are the same (golden tests).
-struct Crc32c<B> {
-    inner: B,
+/// The largest COBS run code: 254 data bytes and no implied zero (module docs).
+const FULL_RUN: u8 = 0xFF;
+
+/// CRC-32C and COBS in one postcard flavor over the output buffer (module docs).
+struct FrameWriter<'a> {
+    buf: &'a mut [u8],
+    /// Bytes written, the current run's code placeholder included.
+    len: usize,
+    /// Where the current run's code byte goes.
+    code_at: usize,
+    /// The current run's code so far: 1 + its data bytes (< [`FULL_RUN`]).
+    code: u8,
     digest: crc::Digest<'static, u32>,
 }
 
-impl<B: Flavor> Flavor for Crc32c<B> {
-    type Output = B::Output;
-
-    #[inline(always)]
-    fn try_push(&mut self, byte: u8) -> postcard::Result<()> {
-        self.digest.update(&[byte]);
-        self.inner.try_push(byte)
-    }
-
-    #[inline(always)]
-    fn try_extend(&mut self, bytes: &[u8]) -> postcard::Result<()> {
-        self.digest.update(bytes);
-        self.inner.try_extend(bytes)
-    }
-
-    fn finalize(mut self) -> postcard::Result<B::Output> {
-        let crc = self.digest.finalize();
-        self.inner.try_extend(&crc.to_le_bytes())?;
-        self.inner.finalize()
-    }
-}
-
-/// The storage under the COBS flavor: postcard's `Slice` flavor with a back-patch that cannot
-/// panic.
-///
-/// postcard's COBS flavor writes each run's code byte back through `IndexMut`. postcard's
-/// `Slice` asserts that index, and the optimiser cannot prove the assertion from the COBS
-/// encoder's state, so the panic path would survive into the vehicle's transmit path. The index
-/// is always below the write cursor; if it ever were not, the byte would go to a scratch cell
-/// (and the receiver would drop the frame on its CRC) instead of stopping the loop.
-struct TxSlice<'a> {
-    buf: &'a mut [u8],
-    len: usize,
-    scratch: u8,
-}
-
-impl<'a> TxSlice<'a> {
-    fn new(buf: &'a mut [u8]) -> Self {
-        Self {
+impl<'a> FrameWriter<'a> {
+    /// Opens the first run (its code placeholder needs one byte).
+    fn new(buf: &'a mut [u8]) -> postcard::Result<Self> {
+        let mut w = Self {
             buf,
             len: 0,
-            scratch: 0,
-        }
+            code_at: 0,
+            code: 1,
+            digest: CRC32C.digest(),
+        };
+        w.raw(0)?;
+        Ok(w)
     }
-}
 
-impl<'a> Flavor for TxSlice<'a> {
-    type Output = &'a mut [u8];
-
+    /// Appends one byte as is.
     #[inline(always)]
-    fn try_push(&mut self, byte: u8) -> postcard::Result<()> {
+    fn raw(&mut self, byte: u8) -> postcard::Result<()> {
         let slot = self
             .buf
             .get_mut(self.len)
@@ -125,27 +97,60 @@ impl<'a> Flavor for TxSlice<'a> {
         Ok(())
     }
 
-    fn finalize(self) -> postcard::Result<&'a mut [u8]> {
-        let Self { buf, len, .. } = self;
-        buf.get_mut(..len)
-            .ok_or(postcard::Error::SerializeBufferFull)
-    }
-}
-
-impl Index<usize> for TxSlice<'_> {
-    type Output = u8;
-
-    fn index(&self, idx: usize) -> &u8 {
-        self.buf.get(idx).unwrap_or(&self.scratch)
-    }
-}
-
-impl IndexMut<usize> for TxSlice<'_> {
-    fn index_mut(&mut self, idx: usize) -> &mut u8 {
-        match self.buf.get_mut(idx) {
-            Some(b) => b,
-            None => &mut self.scratch,
+    /// Writes the current run's code and opens the next run at the write cursor.
+    #[inline(always)]
+    fn close_run(&mut self, code: u8) -> postcard::Result<()> {
+        // `code_at < len` always (the placeholder was written), so the slot exists.
+        if let Some(slot) = self.buf.get_mut(self.code_at) {
+            *slot = code;
         }
+        self.code_at = self.len;
+        self.code = 1;
+        self.raw(0)
+    }
+
+    /// COBS-stuffs `bytes` (no CRC).
+    #[inline(always)]
+    fn stuff(&mut self, bytes: &[u8]) -> postcard::Result<()> {
+        for &b in bytes {
+            if b == 0 {
+                self.close_run(self.code)?;
+            } else {
+                self.raw(b)?;
+                self.code += 1;
+                if self.code == FULL_RUN {
+                    self.close_run(FULL_RUN)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<'a> Flavor for FrameWriter<'a> {
+    type Output = &'a [u8];
+
+    #[inline(always)]
+    fn try_push(&mut self, byte: u8) -> postcard::Result<()> {
+        self.try_extend(&[byte])
+    }
+
+    #[inline(always)]
+    fn try_extend(&mut self, bytes: &[u8]) -> postcard::Result<()> {
+        self.digest.update(bytes);
+        self.stuff(bytes)
+    }
+
+    fn finalize(mut self) -> postcard::Result<&'a [u8]> {
+        let crc = core::mem::replace(&mut self.digest, CRC32C.digest()).finalize();
+        self.stuff(&crc.to_le_bytes())?;
+        if let Some(slot) = self.buf.get_mut(self.code_at) {
+            *slot = self.code;
+        }
+        self.raw(DELIMITER)?;
+        let Self { buf, len, .. } = self;
+        let buf: &'a [u8] = buf;
+        buf.get(..len).ok_or(postcard::Error::SerializeBufferFull)
     }
 }
 
@@ -192,6 +197,51 @@ mod tests {
         let (p, crc) = body.split_at(body.len() - CRC_LEN);
         assert_eq!(p, &payload[..]);
         assert_eq!(crc, CRC32C.checksum(&payload).to_le_bytes());
+    }
+
+    /// The bytes postcard's own flavors give, `Crc(Cobs(Slice))` (the encoder before
+    /// [`FrameWriter`]).
+    fn postcard_frame<T: Serialize + ?Sized>(msg: &T, buf: &mut [u8]) -> std::vec::Vec<u8> {
+        use postcard::ser_flavors::{crc::CrcModifier, Cobs, Slice};
+        let cobs = Cobs::try_new(Slice::new(buf)).unwrap();
+        let crc = CrcModifier::new(cobs, CRC32C.digest());
+        postcard::serialize_with_flavor(msg, crc).unwrap().to_vec()
+    }
+
+    /// Byte strings with zeros at every spacing, runs across the 254-byte boundary, and
+    /// leading and trailing zeros: the same bytes as postcard's stacked flavors.
+    #[test]
+    fn frames_equal_postcards_stacked_flavors() {
+        let mut seed = 7u32;
+        let mut lens: std::vec::Vec<usize> = (0..40).collect();
+        lens.extend([
+            250, 251, 252, 253, 254, 255, 256, 500, 505, 508, 509, 510, 600,
+        ]);
+        for (k, &len) in lens.iter().enumerate() {
+            for density in [0u32, 1, 8, 64, 255] {
+                let data: std::vec::Vec<u8> = (0..len)
+                    .map(|i| {
+                        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                        let b = (seed >> 24) as u8;
+                        if (i == 0 && k % 2 == 0) || (seed >> 8) % 256 < density {
+                            0
+                        } else {
+                            b | 1
+                        }
+                    })
+                    .collect();
+                let (mut a, mut b) = ([0u8; 700], [0u8; 700]);
+                let want = postcard_frame(&data[..], &mut a);
+                let got = encode(&data[..], &mut b).unwrap();
+                assert_eq!(got, &want[..], "len {len}, density {density}");
+            }
+        }
+        let msg = HostBound::Ack(0x00ff_0000);
+        let (mut a, mut b) = ([0u8; 64], [0u8; 64]);
+        assert_eq!(
+            encode(&msg, &mut b).unwrap(),
+            &postcard_frame(&msg, &mut a)[..]
+        );
     }
 
     #[test]

@@ -267,9 +267,10 @@ impl Autopilot {
         out
     }
 
-    // Not inlined into `handle` (nor are the page and command handlers, nor the step): the
-    // mission path's frame does not add to the synthesis path's. (The tuning handler is:
-    // outlined, its frame holds two gain tables and the upload peak grows.)
+    // Not inlined into `handle` (nor are the page, command and tuning handlers, nor the step):
+    // each handler's temporaries stay in its own frame, and no two of them stack up in the
+    // caller's (mps2-an386, `cargo budget`: the loop's frame 4048 -> 2456 B with the tuning
+    // handler outlined, the stack peak 14124 -> 12164 B with `ControlModel::new` outlined too).
     #[inline(never)]
     fn load_mission(&mut self, m: &protocol::MissionUpload) -> Result<(), NackReason> {
         self.supervisor.mission_allowed()?;

@@ -104,7 +104,10 @@ impl Autopilot {
         }
     }
 
-    /// A parameter upload (module docs).
+    /// A parameter upload (module docs). Not inlined into the request handler: its
+    /// temporaries (the builder, a finished table) would otherwise sit in the board loop's
+    /// frame under every other request's (the mps2-an386 stack peak).
+    #[inline(never)]
     pub(super) fn load_tuning(&mut self, t: &ControllerTuning) -> Result<(), NackReason> {
         let domain = wire::tuning(t);
         validate_tuning(&domain, self.cfg.loop_period_s)?;

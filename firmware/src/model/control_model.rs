@@ -266,7 +266,10 @@ impl<T: RealField + Copy> Coeffs<T> {
 
 impl<T: RealField + Copy> ControlModel<T> {
     /// Builds the model from validated vehicle parameters. M^-1 and the premultiplied pieces
-    /// of `A`, `B` and `f` (module doc, "Design") are computed in `T`.
+    /// of `A`, `B` and `f` (module doc, "Design") are computed in `T`. Not inlined: its 5x5
+    /// temporaries live in this frame only (inlined into `Autopilot::new`, they sat in the
+    /// boot frame under the gain synthesis: the mps2-an386 stack peak, `cargo budget`).
+    #[inline(never)]
     pub fn new(vp: &VehicleParams) -> Result<Self, ModelError>
     where
         T: SynthesisScalar,

@@ -21,7 +21,10 @@
 //! - **Reception.** The loop gathers UART bytes up to a frame delimiter (or a full
 //!   [`RX_CHUNK`]) and hands them to the link in one call, as a DMA or character-match
 //!   interrupt would; a sensor frame is then one `on_bytes` call, which is what is timed.
-//! - **Stack and step cost.** The stack is painted at boot and scanned on Shutdown
+//! - **Stack and step cost.** `main` holds only the [`FirmwareLink`]; it is built in [`boot`]
+//!   and the loop runs in [`run`], two frames never live together (inlined into `main`, the
+//!   construction's temporaries and the loop's shared one 12.9 KB frame). The stack is painted
+//!   at boot and scanned on Shutdown
 //!   ([`stack`]); each sensor frame's `on_bytes` call is timed on TIMER0 ([`step_cost`]). On
 //!   Shutdown the console gets `stack_peak_bytes=N`, `step_instructions_mean=N
 //!   step_instructions_max=N steps=N` and `upload_steps=N upload_step_instructions_max=N`
@@ -61,7 +64,7 @@ use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
 use firmware::link::FirmwareLink;
 use firmware::model::{ActuationParams, DampingParams, MassParams, VehicleParams};
-use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
+use firmware::{AutopilotConfig, DEFAULT_TUNING};
 use protocol::framing::DELIMITER;
 use protocol::Mode;
 
@@ -118,13 +121,14 @@ fn main() -> ! {
 
     // SAFETY: UART0 is used by this loop only.
     let mut uart = unsafe { CmsdkUart::new(UART0_BASE, SYSCLK_HZ, BAUD) };
-    let autopilot = match Autopilot::new(HUGIN_1000, AutopilotConfig::default(), DEFAULT_TUNING) {
-        Ok(a) => a,
+    // Built in its own frame, returned into this one and used in place (`as_mut`, no move):
+    // the construction's temporaries are gone before the loop runs (module docs, Stack).
+    let mut built = boot();
+    let Some(link) = built.as_mut() else {
         // No `{:?}` of the error: its Debug form pulls float formatting into the image
         // (crate::log); build.rs validates the same vehicle on the host, so this is not reached.
-        Err(_) => fail("autopilot rejected the vehicle or tuning"),
+        fail("autopilot rejected the vehicle or tuning")
     };
-    let mut link = FirmwareLink::new(autopilot);
     Line::new()
         .str(step_cost::CALIBRATION_PREFIX)
         .num(step_cost::CALIBRATION_INSTRUCTIONS)
@@ -137,8 +141,23 @@ fn main() -> ! {
         .num(now_ms())
         .str(" ms)")
         .print();
+    run(link, &mut uart, &clock)
+}
+
+/// The autopilot behind its link, or `None` if the vehicle or tuning is rejected. Not
+/// inlined, so that `Autopilot::new`'s temporaries (model, gain synthesis) live in this frame
+/// only while it runs, not in `main`'s for the whole run.
+#[inline(never)]
+fn boot() -> Option<FirmwareLink> {
+    FirmwareLink::build(HUGIN_1000, AutopilotConfig::default(), DEFAULT_TUNING).ok()
+}
+
+/// The polling loop (module docs); ends the emulation after a Shutdown command. Not inlined,
+/// like [`boot`]: its frame and `boot`'s are never live together.
+#[inline(never)]
+fn run(link: &mut FirmwareLink, uart: &mut CmsdkUart, clock: &StepClock) -> ! {
     #[cfg(feature = "defmt")]
-    let mut events = events::Events::new(&link, now_ms());
+    let mut events = events::Events::new(link, now_ms());
 
     let mut rx = [0u8; RX_CHUNK];
     let mut rx_len = 0usize;
@@ -169,7 +188,7 @@ fn main() -> ! {
                 let t0 = clock.now();
                 // The UART's error type is Infallible: only a frame-encoding error (a protocol
                 // sizing bug that drops one reply) can come back, and it is counted.
-                let sent = link.on_bytes(rx.get(..rx_len).unwrap_or(&[]), &mut uart);
+                let sent = link.on_bytes(rx.get(..rx_len).unwrap_or(&[]), uart);
                 let ticks = clock.since(t0);
                 rx_len = 0;
                 if sent.is_err() {
@@ -188,11 +207,11 @@ fn main() -> ! {
                 }
             }
         }
-        if link.tick(now, &mut uart).is_err() {
+        if link.tick(now, uart).is_err() {
             encode_errors = encode_errors.saturating_add(1);
         }
         #[cfg(feature = "defmt")]
-        events.poll(&link, now);
+        events.poll(link, now);
         if link.autopilot.shutdown_requested() {
             let at = *shutdown_at.get_or_insert(now);
             if now.wrapping_sub(at) >= SHUTDOWN_DRAIN_MS {
@@ -200,7 +219,7 @@ fn main() -> ! {
                 // run's: boot, parameter upload (gain synthesis), mission, every step.
                 let peak = stack::peak_bytes();
                 #[cfg(feature = "defmt")]
-                events.shutdown(&link, encode_errors, peak);
+                events.shutdown(link, encode_errors, peak);
                 let c = link.counters();
                 Line::new()
                     .str("mps2-an386: shutdown at ")

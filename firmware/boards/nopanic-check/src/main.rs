@@ -144,9 +144,15 @@ pub fn check_sensor_path(
 ) -> Result<usize, LinkError<ErrorKind>> {
     let mut sent = 0usize;
     let mut slot = None;
-    for &b in bytes {
-        // `push_into`, as `FirmwareLink::on_bytes` decodes.
-        if let Some(Ok(VehicleBound::Sensor(frame))) = decoder.push_into(b, &mut slot) {
+    let mut rest = bytes;
+    // `feed_into`, as `FirmwareLink::on_bytes` decodes.
+    while !rest.is_empty() {
+        let (consumed, decoded) = decoder.feed_into(rest, &mut slot);
+        rest = rest.get(consumed..).unwrap_or(&[]);
+        if consumed == 0 {
+            break;
+        }
+        if let Some(Ok(VehicleBound::Sensor(frame))) = decoded {
             let cmd = ap.step(frame);
             for reply in [
                 HostBound::Actuator(cmd),
