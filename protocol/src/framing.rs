@@ -2,7 +2,7 @@
 //!
 //! # Design
 //!
-//! The frame is built in one pass by one postcard flavor, [`FrameWriter`]: postcard hands it
+//! The frame is built in one pass by one postcard flavor, `FrameWriter`: postcard hands it
 //! each serialised field as a slice; the writer digests the slice into the CRC (one
 //! `Digest::update` per field) and COBS-stuffs it straight into the output buffer in a tight
 //! loop (a run's code byte is back-patched when the run ends); `finalize` stuffs the CRC,
