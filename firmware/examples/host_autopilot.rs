@@ -9,6 +9,11 @@
 //! replies to an `embedded_io::Write` sink (a UART there, a `Vec` here), and
 //! [`FirmwareLink::tick`] runs the board-time watchdog from a timer.
 //!
+//! Every request is signed (protocol SPEC.md section 9): the vehicle announces its key id and
+//! its session (a per-boot nonce) in its heartbeat, and the host signs each request with the
+//! shared key, that session and a rising counter ([`Signer`]). The example uses the public
+//! development key; a real vehicle's key comes from `host-sim keygen`.
+//!
 //! The run asserts what it shows (Tracking is reached, every command is within the actuator
 //! limits, the watchdog fires when frames stop), so CI can run it as a check.
 // Test code may panic: the workspace's panic lints are for the library (root Cargo.toml).
@@ -22,10 +27,11 @@
 use firmware::link::FirmwareLink;
 use firmware::model::VehicleParams;
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
+use protocol::auth::{LinkKey, Signer};
 use protocol::{
     encode_vehicle_bound, valid, ActuatorCommand, Command, CommandRequest, HostBound, HostDecoder,
-    MissionPage, MissionUpload, Mode, SensorFrame, Telemetry, VehicleBound, Waypoint, HEARTBEAT,
-    MAX_VEHICLE_BOUND_FRAME,
+    MissionPage, MissionUpload, Mode, Request, SensorFrame, Telemetry, VehicleBound, Waypoint,
+    HEARTBEAT, MAX_VEHICLE_BOUND_FRAME,
 };
 
 /// Loop period, s: the default configuration's 10 Hz.
@@ -38,7 +44,23 @@ const VEHICLE_TOML: &str = include_str!("../../vehicles/hugin-1000.toml");
 fn autopilot() -> Autopilot {
     let params: VehicleParams = toml::from_str(VEHICLE_TOML).expect("vehicle file parses");
     // Validates the vehicle and the tuning and synthesises the gains; an error names the cause.
-    Autopilot::new(params, AutopilotConfig::default(), DEFAULT_TUNING).expect("autopilot builds")
+    let ap = Autopilot::new(params, AutopilotConfig::default(), DEFAULT_TUNING)
+        .expect("autopilot builds");
+    // A board draws the session from its RNG at boot; any value that differs per boot does.
+    ap.with_link_key(LinkKey::development(), 0x2026_1218)
+}
+
+/// The host's signer for the session the vehicle's heartbeat announced.
+fn signer(heartbeat: &HostBound) -> Signer {
+    let HostBound::Heartbeat(hb) = heartbeat else {
+        panic!("expected the vehicle's heartbeat, got {heartbeat:?}");
+    };
+    assert_eq!(
+        hb.key_id,
+        protocol::auth::DEV_KEY_ID,
+        "the vehicle's key id"
+    );
+    Signer::new(LinkKey::development(), hb.session)
 }
 
 /// The mission: 200 m north, then 150 m east, at 20 m depth and 1.5 m/s.
@@ -54,8 +76,8 @@ fn wp(k: usize) -> Waypoint {
 
 /// Missions are streamed: the upload names the total and carries the first way-points (at
 /// most `MAX_PAGE_WAYPOINTS`), the pages that follow append the rest, in order.
-fn mission_upload() -> VehicleBound {
-    VehicleBound::Mission(MissionUpload {
+fn mission_upload() -> Request {
+    Request::Mission(MissionUpload {
         seq: 1,
         lookahead_horizontal_m: 20.0,
         lookahead_vertical_m: 20.0,
@@ -65,16 +87,16 @@ fn mission_upload() -> VehicleBound {
     })
 }
 
-fn mission_page() -> VehicleBound {
-    VehicleBound::MissionPage(MissionPage {
+fn mission_page() -> Request {
+    Request::MissionPage(MissionPage {
         seq: 2,
         first_index: 2,
         waypoints: (2..3).map(wp).collect(),
     })
 }
 
-fn command(seq: u32, command: Command) -> VehicleBound {
-    VehicleBound::Command(CommandRequest { seq, command })
+fn command(seq: u32, command: Command) -> Request {
+    Request::Command(CommandRequest { seq, command })
 }
 
 /// Not the simulator: a point that moves at its speed along its heading and pitch, and takes
@@ -169,17 +191,19 @@ fn part1_requests() {
     let mut ap = autopilot();
     // The vehicle refuses to arm until it has seen a compatible heartbeat (same schema).
     let reply = ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
-    println!(
-        "  heartbeat: {:?}",
-        reply.last().expect("a heartbeat reply")
-    );
+    let hb = reply.last().expect("a heartbeat reply");
+    println!("  heartbeat: {hb:?}");
+    let mut host = signer(hb);
     expect_ack(
-        &ap.handle(&mission_upload()),
+        &ap.handle(&host.sign(mission_upload())),
         "mission upload (2 of 3 way-points)",
     );
-    expect_ack(&ap.handle(&mission_page()), "mission page (way-point 2)");
-    expect_ack(&ap.handle(&command(3, Command::Arm)), "arm");
-    expect_ack(&ap.handle(&command(4, Command::Start)), "start");
+    expect_ack(
+        &ap.handle(&host.sign(mission_page())),
+        "mission page (way-point 2)",
+    );
+    expect_ack(&ap.handle(&host.sign(command(3, Command::Arm))), "arm");
+    expect_ack(&ap.handle(&host.sign(command(4, Command::Start))), "start");
 
     let mut vehicle = start();
     let mut tracked = false;
@@ -206,7 +230,10 @@ fn part1_requests() {
     assert!(tracked, "the autopilot never reached Tracking");
     assert_eq!(ap.mode(), Mode::Complete, "the mission was not completed");
 
-    expect_ack(&ap.handle(&command(5, Command::Shutdown)), "shutdown");
+    expect_ack(
+        &ap.handle(&host.sign(command(5, Command::Shutdown))),
+        "shutdown",
+    );
     assert!(ap.shutdown_requested());
 }
 
@@ -269,14 +296,13 @@ fn part2_bytes() {
         host_rx: HostDecoder::new(),
         buf: [0; MAX_VEHICLE_BOUND_FRAME],
     };
-    println!(
-        "  heartbeat: {:?}",
-        w.send(&VehicleBound::Heartbeat(HEARTBEAT))
-    );
-    expect_ack(&w.send(&mission_upload()), "mission upload");
-    expect_ack(&w.send(&mission_page()), "mission page");
-    expect_ack(&w.send(&command(3, Command::Arm)), "arm");
-    expect_ack(&w.send(&command(4, Command::Start)), "start");
+    let hb = w.send(&VehicleBound::Heartbeat(HEARTBEAT));
+    println!("  heartbeat: {hb:?}");
+    let mut host = signer(hb.last().expect("a heartbeat reply"));
+    expect_ack(&w.send(&host.sign(mission_upload())), "mission upload");
+    expect_ack(&w.send(&host.sign(mission_page())), "mission page");
+    expect_ack(&w.send(&host.sign(command(3, Command::Arm))), "arm");
+    expect_ack(&w.send(&host.sign(command(4, Command::Start))), "start");
 
     let mut vehicle = start();
     let mut board_ms = 0;
@@ -313,7 +339,10 @@ fn part2_bytes() {
         })]
     ));
 
-    expect_ack(&w.send(&command(5, Command::Shutdown)), "shutdown");
+    expect_ack(
+        &w.send(&host.sign(command(5, Command::Shutdown))),
+        "shutdown",
+    );
     // A board leaves its loop here (mps2-an386 exits the emulator).
     assert!(w.link.autopilot.shutdown_requested());
 }

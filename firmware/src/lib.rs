@@ -7,25 +7,32 @@
 //!
 //! # Example
 //!
-//! Build the autopilot from a vehicle file, upload a mission, arm, start and run one step. A
+//! Build the autopilot from a vehicle file with its link key, upload a mission, arm, start and
+//! run one step; every request is signed (protocol SPEC.md section 9). A
 //! board does the same with bytes through [`link::FirmwareLink`]; the host-runnable
 //! `examples/host_autopilot.rs` shows both (`cargo run -p firmware --example host_autopilot`).
 //!
 //! ```rust
 //! use firmware::model::VehicleParams;
 //! use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
+//! use protocol::auth::{LinkKey, Signer};
 //! use protocol::{
-//!     valid, Command, CommandRequest, HostBound, MissionUpload, Mode, SensorFrame, VehicleBound,
-//!     VerticalReference, Waypoint, HEARTBEAT,
+//!     valid, Command, CommandRequest, HostBound, MissionUpload, Mode, Request, SensorFrame,
+//!     VehicleBound, VerticalReference, Waypoint, HEARTBEAT,
 //! };
 //!
 //! let toml = include_str!("../../vehicles/hugin-1000.toml");
 //! let params: VehicleParams = toml::from_str(toml).expect("vehicle file parses");
+//! // The session is this boot's nonce: a board draws it from its RNG.
 //! let mut ap = Autopilot::new(params, AutopilotConfig::default(), DEFAULT_TUNING)
-//!     .expect("vehicle and tuning are valid");
+//!     .expect("vehicle and tuning are valid")
+//!     .with_link_key(LinkKey::development(), 0x1234_5678);
 //!
-//! // Arming needs a compatible heartbeat from the host and a mission.
-//! ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
+//! // Arming needs a compatible heartbeat from the host and a mission. The vehicle's heartbeat
+//! // names its key id and session, which the host signs its requests for.
+//! let reply = ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
+//! let Some(HostBound::Heartbeat(hb)) = reply.last() else { panic!("{reply:?}") };
+//! let mut host = Signer::new(LinkKey::development(), hb.session);
 //! let wp = |n: f32, e: f32| Waypoint {
 //!     position_ned_m: [n, e, 20.0],
 //!     speed_mps: 1.5,
@@ -39,9 +46,10 @@
 //!     total_waypoints: 2,
 //!     waypoints: [wp(0.0, 0.0), wp(200.0, 0.0)].into_iter().collect(),
 //! };
-//! assert_eq!(ap.handle(&VehicleBound::Mission(mission)).last(), Some(&HostBound::Ack(1)));
+//! let reply = ap.handle(&host.sign(Request::Mission(mission)));
+//! assert_eq!(reply.last(), Some(&HostBound::Ack(1)));
 //! for (seq, command) in [(2, Command::Arm), (3, Command::Start)] {
-//!     let reply = ap.handle(&VehicleBound::Command(CommandRequest { seq, command }));
+//!     let reply = ap.handle(&host.sign(Request::Command(CommandRequest { seq, command })));
 //!     assert_eq!(reply.last(), Some(&HostBound::Ack(seq)));
 //! }
 //!

@@ -23,8 +23,8 @@ use firmware::link::FirmwareLink;
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 use protocol::{
     valid, ActuatorCommand, Command, CommandRequest, ControllerTuning, FailsafeReason, Heartbeat,
-    HostBound, MissionUpload, Mode, NackReason, ParamUpload, SensorFrame, Telemetry, VehicleBound,
-    Waypoint, HEARTBEAT, MAX_PAGE_WAYPOINTS,
+    HostBound, MissionUpload, Mode, NackReason, ParamUpload, Request, SensorFrame, Telemetry,
+    VehicleBound, VehicleHeartbeat, Waypoint, HEARTBEAT, MAX_PAGE_WAYPOINTS,
 };
 use serde::Serialize;
 
@@ -37,16 +37,12 @@ fn next_seq() -> u32 {
     REQUEST_SEQ.fetch_add(1, Ordering::Relaxed)
 }
 
-/// Sends one request and returns Ok on Ack, the reason on Nack; checks the echoed seq.
-fn request(ap: &mut Autopilot, msg: VehicleBound) -> Result<(), NackReason> {
-    let seq = match &msg {
-        VehicleBound::Mission(m) => m.seq,
-        VehicleBound::Params(p) => p.seq,
-        VehicleBound::Command(c) => c.seq,
-        other => panic!("not a request: {other:?}"),
-    };
-    let is_abort = matches!(&msg, VehicleBound::Command(c) if c.command == Command::Abort);
-    let replies = ap.handle(&msg);
+/// Signs and sends one request and returns Ok on Ack, the reason on Nack; checks the echoed
+/// seq.
+fn request(ap: &mut Autopilot, req: Request) -> Result<(), NackReason> {
+    let seq = req.seq();
+    let is_abort = matches!(&req, Request::Command(c) if c.command == Command::Abort);
+    let replies = ap.handle(&common::signed(req));
     let last = replies.last().expect("a request always gets a reply");
     if is_abort && matches!(last, HostBound::Ack(_)) {
         // An accepted abort also drives the actuators safe at once, before its ack.
@@ -83,25 +79,29 @@ fn request(ap: &mut Autopilot, msg: VehicleBound) -> Result<(), NackReason> {
 
 fn command(ap: &mut Autopilot, command: Command) -> Result<(), NackReason> {
     let seq = next_seq();
-    request(ap, VehicleBound::Command(CommandRequest { seq, command }))
+    request(ap, Request::Command(CommandRequest { seq, command }))
 }
 
 fn upload_mission(ap: &mut Autopilot, m: &MissionUpload) -> Result<(), NackReason> {
     let mut m = m.clone();
     m.seq = next_seq();
-    request(ap, VehicleBound::Mission(m))
+    request(ap, Request::Mission(m))
 }
 
 fn upload_tuning(ap: &mut Autopilot, tuning: ControllerTuning) -> Result<(), NackReason> {
     let seq = next_seq();
-    request(ap, VehicleBound::Params(ParamUpload { seq, tuning }))
+    request(ap, Request::Params(ParamUpload { seq, tuning }))
 }
 
 fn heartbeat(ap: &mut Autopilot, hb: Heartbeat) {
     let replies = ap.handle(&VehicleBound::Heartbeat(hb));
     assert_eq!(
         replies.as_slice(),
-        &[HostBound::Heartbeat(HEARTBEAT)],
+        &[HostBound::Heartbeat(VehicleHeartbeat {
+            schema: HEARTBEAT,
+            key_id: common::TEST_KEY_ID,
+            session: common::TEST_SESSION,
+        })],
         "the vehicle answers every heartbeat with its own"
     );
 }
@@ -504,15 +504,24 @@ fn seventeen_waypoints_never_reach_the_autopilot() {
         total_waypoints: u32,
         waypoints: Vec<Waypoint>,
     }
-    // Variant order mirrors `VehicleBound` up to `Mission`.
+    // Variant order mirrors `Request` and `VehicleBound` up to `Mission` and `Request`.
+    #[derive(Serialize)]
+    enum WideRequest {
+        Mission(WideMission),
+    }
+    #[derive(Serialize)]
+    struct WideSigned {
+        request: WideRequest,
+        auth: protocol::Auth,
+    }
     #[derive(Serialize)]
     #[allow(dead_code)]
     enum WideVehicleBound {
         Sensor(SensorFrame),
-        Mission(WideMission),
+        Request(WideSigned),
     }
     let wide = |seq: u32, n: usize| {
-        WideVehicleBound::Mission(WideMission {
+        let mission = WideMission {
             seq,
             lookahead_horizontal_m: 20.0,
             lookahead_vertical_m: 20.0,
@@ -525,6 +534,25 @@ fn seventeen_waypoints_never_reach_the_autopilot() {
                     speed_mps: 1.5,
                 })
                 .collect(),
+        };
+        // Signed as the real request when one holds it (up to 16 way-points); a longer one
+        // is signed over the same bytes with the real tag of its first 16 (it never gets
+        // that far: the decoder refuses it).
+        let first = mission.waypoints.len().min(MAX_PAGE_WAYPOINTS);
+        let real = Request::Mission(MissionUpload {
+            seq,
+            lookahead_horizontal_m: mission.lookahead_horizontal_m,
+            lookahead_vertical_m: mission.lookahead_vertical_m,
+            acceptance_radius_m: mission.acceptance_radius_m,
+            total_waypoints: mission.total_waypoints,
+            waypoints: heapless::Vec::from_slice(&mission.waypoints[..first]).expect("fits"),
+        });
+        let VehicleBound::Request(signed) = common::signed(real) else {
+            unreachable!("signed() returns a request")
+        };
+        WideVehicleBound::Request(WideSigned {
+            request: WideRequest::Mission(mission),
+            auth: signed.auth,
         })
     };
     let mut link = FirmwareLink::new(autopilot());

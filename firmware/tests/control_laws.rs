@@ -23,8 +23,8 @@ use firmware::model::ControlModel;
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 use nalgebra::SVector;
 use protocol::{
-    valid, ActuatorCommand, Command, CommandRequest, HostBound, MissionUpload, Mode, SensorFrame,
-    VehicleBound, Waypoint, HEARTBEAT,
+    valid, ActuatorCommand, Command, CommandRequest, HostBound, MissionUpload, Mode, Request,
+    SensorFrame, VehicleBound, Waypoint, HEARTBEAT,
 };
 
 // ---------------------------------------------------------------- fixtures
@@ -398,6 +398,7 @@ const LEG_SPEED: f32 = 1.5;
 /// Tracking the first leg of a straight 2 km north line at 100 m depth, leg speed 1.5 m/s.
 fn tracking() -> Autopilot {
     let mut ap = Autopilot::new(common::hugin(), AutopilotConfig::default(), DEFAULT_TUNING)
+        .map(common::keyed)
         .expect("autopilot builds");
     let _ = ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
     let m = MissionUpload {
@@ -416,11 +417,14 @@ fn tracking() -> Autopilot {
             .collect(),
     };
     assert_eq!(
-        ap.handle(&VehicleBound::Mission(m)).last(),
+        ap.handle(&common::signed(Request::Mission(m))).last(),
         Some(&HostBound::Ack(3))
     );
     for (seq, command) in [(4, Command::Arm), (5, Command::Start)] {
-        let r = ap.handle(&VehicleBound::Command(CommandRequest { seq, command }));
+        let r = ap.handle(&common::signed(Request::Command(CommandRequest {
+            seq,
+            command,
+        })));
         assert_eq!(r.last(), Some(&HostBound::Ack(seq)));
     }
     assert_eq!(ap.mode(), Mode::Tracking);

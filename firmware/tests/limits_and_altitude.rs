@@ -17,7 +17,8 @@ use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 use protocol::{
     status, valid, ActuatorCommand, Command, CommandRequest, FailsafeAction, FailsafeReason,
     HostBound, LimitsUpload, MissionUpload, Mode, NackReason, OperatingArea, OperationalLimits,
-    SensorFrame, Telemetry, VehicleBound, VerticalMode, VerticalReference, Waypoint, HEARTBEAT,
+    Request, SensorFrame, Telemetry, VehicleBound, VerticalMode, VerticalReference, Waypoint,
+    HEARTBEAT,
 };
 
 fn reply(ap: &mut Autopilot, msg: VehicleBound) -> Result<(), NackReason> {
@@ -44,12 +45,16 @@ fn limits(action: FailsafeAction, drop_weight: bool) -> OperationalLimits {
 }
 
 fn upload_limits(ap: &mut Autopilot, l: OperationalLimits) -> Result<(), NackReason> {
-    reply(ap, VehicleBound::Limits(LimitsUpload { seq: 5, limits: l }))
+    reply(
+        ap,
+        common::signed(Request::Limits(LimitsUpload { seq: 5, limits: l })),
+    )
 }
 
 /// Armed and started on a north leg at 100 m; the leg into way-point 1 is `vertical`.
 fn tracking(l: OperationalLimits, vertical: VerticalReference) -> Autopilot {
     let mut ap = Autopilot::new(common::hugin(), AutopilotConfig::default(), DEFAULT_TUNING)
+        .map(common::keyed)
         .expect("builds");
     let _ = ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
     upload_limits(&mut ap, l).expect("limits");
@@ -68,11 +73,11 @@ fn tracking(l: OperationalLimits, vertical: VerticalReference) -> Autopilot {
             .into_iter()
             .collect(),
     };
-    reply(&mut ap, VehicleBound::Mission(mission)).expect("mission");
+    reply(&mut ap, common::signed(Request::Mission(mission))).expect("mission");
     for command in [Command::Arm, Command::Start] {
         reply(
             &mut ap,
-            VehicleBound::Command(CommandRequest { seq: 3, command }),
+            common::signed(Request::Command(CommandRequest { seq: 3, command })),
         )
         .expect("cmd");
     }
@@ -109,6 +114,7 @@ fn limits_are_checked_at_upload_and_not_taken_while_tracking() {
     let good = limits(FailsafeAction::Stop, false);
     assert_eq!(upload_limits(&mut ap, good), Err(NackReason::WrongMode));
     let mut ap = Autopilot::new(common::hugin(), AutopilotConfig::default(), DEFAULT_TUNING)
+        .map(common::keyed)
         .expect("builds");
     let bad_pitch = OperationalLimits {
         max_pitch_rad: 2.0,

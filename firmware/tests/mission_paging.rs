@@ -13,11 +13,13 @@ mod common;
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 use protocol::{
     status, valid, ActuatorCommand, Command, CommandRequest, HostBound, MissionPage, MissionUpload,
-    Mode, NackReason, SensorFrame, Telemetry, VehicleBound, Waypoint, HEARTBEAT,
+    Mode, NackReason, Request, SensorFrame, Telemetry, VehicleBound, Waypoint, HEARTBEAT,
 };
 
 fn autopilot() -> Autopilot {
-    Autopilot::new(common::hugin(), AutopilotConfig::default(), DEFAULT_TUNING).expect("builds")
+    Autopilot::new(common::hugin(), AutopilotConfig::default(), DEFAULT_TUNING)
+        .map(common::keyed)
+        .expect("builds")
 }
 
 fn reply(ap: &mut Autopilot, msg: VehicleBound) -> Result<(), NackReason> {
@@ -45,30 +47,30 @@ fn stair(k: usize) -> [f32; 3] {
 }
 
 fn upload(total: usize, first: usize) -> VehicleBound {
-    VehicleBound::Mission(MissionUpload {
+    common::signed(Request::Mission(MissionUpload {
         seq: 1,
         lookahead_horizontal_m: 20.0,
         lookahead_vertical_m: 20.0,
         acceptance_radius_m: 10.0,
         total_waypoints: total as u32,
         waypoints: (0..first).map(|k| wp(stair(k))).collect(),
-    })
+    }))
 }
 
 fn page(first_index: usize, n: usize) -> VehicleBound {
-    VehicleBound::MissionPage(MissionPage {
+    common::signed(Request::MissionPage(MissionPage {
         seq: 2,
         first_index: first_index as u32,
         waypoints: (first_index..first_index + n)
             .map(|k| wp(stair(k)))
             .collect(),
-    })
+    }))
 }
 
 fn command(ap: &mut Autopilot, command: Command) -> Result<(), NackReason> {
     reply(
         ap,
-        VehicleBound::Command(CommandRequest { seq: 3, command }),
+        common::signed(Request::Command(CommandRequest { seq: 3, command })),
     )
 }
 

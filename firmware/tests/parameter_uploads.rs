@@ -16,7 +16,7 @@ use common::{autopilot, step};
 use firmware::autopilot::GainsProgress;
 use firmware::gains::ScheduleBuilder;
 use firmware::{Autopilot, DEFAULT_TUNING};
-use protocol::{ActuatorCommand, Command, ControllerTuning, HostBound, ParamUpload, VehicleBound};
+use protocol::{ActuatorCommand, Command, ControllerTuning, HostBound, ParamUpload, Request};
 
 /// A valid tuning other than the default (other poles and yaw sliding gain).
 fn retuned() -> ControllerTuning {
@@ -28,9 +28,12 @@ fn retuned() -> ControllerTuning {
 }
 
 fn upload(ap: &mut Autopilot, tuning: ControllerTuning) -> Option<HostBound> {
-    ap.handle(&VehicleBound::Params(ParamUpload { seq: 41, tuning }))
-        .last()
-        .cloned()
+    ap.handle(&common::signed(Request::Params(ParamUpload {
+        seq: 41,
+        tuning,
+    })))
+    .last()
+    .cloned()
 }
 
 /// The command and the sliding surfaces (which the gain table's h1, h2 set) of each frame.
@@ -118,7 +121,8 @@ fn outside_tracking_an_upload_takes_effect_at_once() {
     assert_eq!(upload(&mut ap, retuned()), Some(HostBound::Ack(41)));
     assert!(!ap.gains_pending());
     start_tracking(&mut ap);
-    let mut built = Autopilot::new(common::hugin(), Default::default(), retuned()).unwrap();
+    let mut built =
+        common::keyed(Autopilot::new(common::hugin(), Default::default(), retuned()).unwrap());
     start_tracking(&mut built);
     assert_eq!(run(&mut ap, 1..=40), run(&mut built, 1..=40));
 }
@@ -135,7 +139,8 @@ fn arm_finishes_a_pending_table() {
     assert!(command(&mut ap, Command::Arm));
     assert!(!ap.gains_pending(), "Arm finished the table");
     assert!(command(&mut ap, Command::Start));
-    let mut built = Autopilot::new(common::hugin(), Default::default(), retuned()).unwrap();
+    let mut built =
+        common::keyed(Autopilot::new(common::hugin(), Default::default(), retuned()).unwrap());
     start_tracking(&mut built);
     // Same frames from a clean controller state: the same commands.
     let frames = 11..=50;

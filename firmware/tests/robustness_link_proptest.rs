@@ -18,8 +18,8 @@ use firmware::link::FirmwareLink;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use protocol::{
-    valid, Command, CommandRequest, HostBound, Mode, ParamUpload, SensorFrame, VehicleBound,
-    HEARTBEAT,
+    valid, Command, CommandRequest, HostBound, Mode, ParamUpload, Request, SensorFrame,
+    VehicleBound, HEARTBEAT,
 };
 
 // ---------------------------------------------------------------- property: the link
@@ -70,12 +70,12 @@ fn request_strategy() -> impl Strategy<Value = VehicleBound> {
     prop_oneof![
         4 => sensor_strategy().prop_map(VehicleBound::Sensor),
         2 => (any::<u32>(), cmd).prop_map(|(seq, command)| {
-            VehicleBound::Command(CommandRequest { seq, command })
+            common::signed(Request::Command(CommandRequest { seq, command }))
         }),
-        1 => Just(VehicleBound::Mission(test_mission())),
+        1 => Just(common::signed(Request::Mission(test_mission()))),
         1 => Just(VehicleBound::Heartbeat(HEARTBEAT)),
         1 => (any::<u32>(), tuning_strategy())
-            .prop_map(|(seq, tuning)| VehicleBound::Params(ParamUpload { seq, tuning })),
+            .prop_map(|(seq, tuning)| common::signed(Request::Params(ParamUpload { seq, tuning }))),
     ]
 }
 
@@ -122,15 +122,15 @@ fn check_link(
     // Setup arrives intact, so the stream that follows meets a tracking autopilot.
     let mut stream: Vec<u8> = [
         VehicleBound::Heartbeat(HEARTBEAT),
-        VehicleBound::Mission(test_mission()),
-        VehicleBound::Command(CommandRequest {
+        common::signed(Request::Mission(test_mission())),
+        common::signed(Request::Command(CommandRequest {
             seq: 1,
             command: Command::Arm,
-        }),
-        VehicleBound::Command(CommandRequest {
+        })),
+        common::signed(Request::Command(CommandRequest {
             seq: 2,
             command: Command::Start,
-        }),
+        })),
     ]
     .iter()
     .flat_map(encode)

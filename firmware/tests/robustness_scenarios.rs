@@ -18,7 +18,7 @@ use common::*;
 
 use firmware::Autopilot;
 use protocol::{
-    status, valid, ActuatorCommand, Command, FailsafeReason, HostBound, Mode, SensorFrame,
+    status, valid, ActuatorCommand, Command, FailsafeReason, HostBound, Mode, Request, SensorFrame,
     VehicleBound, HEARTBEAT,
 };
 
@@ -31,7 +31,7 @@ fn pause_before_start_is_not_stale() {
     let c = cfg();
     let mut ap = autopilot();
     let _ = ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
-    let _ = request(&mut ap, VehicleBound::Mission(test_mission()));
+    let _ = request(&mut ap, common::signed(Request::Mission(test_mission())));
     assert!(command(&mut ap, Command::Arm));
     for cmd in run(&mut ap, (1..=10).map(cruise)) {
         assert!(is_neutral(&cmd) && cmd.mode == Mode::Armed);
@@ -344,7 +344,7 @@ fn mission_upload_during_failsafe_disarms_instead_of_recovering() {
     let _ = step(&mut ap, &stale);
     assert_eq!(ap.mode(), Mode::Failsafe);
     assert_eq!(
-        request(&mut ap, VehicleBound::Mission(test_mission())),
+        request(&mut ap, common::signed(Request::Mission(test_mission()))),
         Some(HostBound::Ack(3))
     );
     assert_eq!(ap.mode(), Mode::Idle);

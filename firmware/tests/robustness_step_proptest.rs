@@ -18,7 +18,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use protocol::{
     status, valid, ActuatorCommand, Command, CommandRequest, ControllerTuning, FailsafeReason,
-    HostBound, Mode, ParamUpload, VehicleBound,
+    HostBound, Mode, ParamUpload, Request,
 };
 
 // ---------------------------------------------------------------- property: step()
@@ -155,7 +155,7 @@ fn check_sequence(inputs: &[(Input, Clock)], seen: &Cell<Seen>) -> Result<(), Te
                     Req::SetSpeed(v) => Command::SetSpeed(*v),
                     Req::Tuning(t) => {
                         let up = ParamUpload { seq: 1, tuning: *t };
-                        let reply = request(&mut ap, VehicleBound::Params(up));
+                        let reply = request(&mut ap, common::signed(Request::Params(up)));
                         let answered = matches!(
                             reply,
                             Some(HostBound::Ack(1) | HostBound::Nack { seq: 1, .. })
@@ -166,10 +166,10 @@ fn check_sequence(inputs: &[(Input, Clock)], seen: &Cell<Seen>) -> Result<(), Te
                 };
                 let reply = request(
                     &mut ap,
-                    VehicleBound::Command(CommandRequest {
+                    common::signed(Request::Command(CommandRequest {
                         seq: 2,
                         command: msg,
-                    }),
+                    })),
                 );
                 let answered = matches!(
                     reply,

@@ -51,7 +51,10 @@ fn main() -> anyhow::Result<()> {
             };
             let ap = Autopilot::new(nominal, cfg, DEFAULT_TUNING)
                 .map_err(|e| anyhow::anyhow!("{e:?}"))?;
-            let link = InProcessLink::new(FirmwareLink::new(ap));
+            // A fresh key and session per run, as `in_process_link` draws them.
+            let key = host_sim::keys::KeyMaterial::random(host_sim::keys::DEFAULT_KEY_ID)?;
+            let ap = ap.with_link_key(key.link_key(), host_sim::keys::random_session()?);
+            let link = InProcessLink::new(FirmwareLink::new(ap), key);
             match run(&s, link, &RunOptions::default(), &mut |_| {}) {
                 Ok(out) => {
                     let m = &out.summary;

@@ -462,6 +462,10 @@ impl<L: Link> Link for FaultLink<L> {
         self.now_ms = now_ms;
         self.inner.board_time(now_ms)
     }
+
+    fn vehicle_key(&self) -> Option<crate::keys::KeyMaterial> {
+        self.inner.vehicle_key()
+    }
 }
 
 fn count_frames(bytes: &[u8]) -> u64 {

@@ -4,6 +4,7 @@ pub mod dvl;
 pub mod environment;
 pub mod faults;
 pub mod formats;
+pub mod keys;
 pub mod limits_config;
 pub mod link;
 pub mod live;

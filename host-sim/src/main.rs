@@ -79,6 +79,12 @@ enum Cmd {
         /// Reply timeout per request and per lock-step exchange, s.
         #[arg(long, default_value_t = 2.0)]
         timeout_s: f64,
+        /// Key file to sign requests with on --link pty or serial:PATH (`host-sim keygen`
+        /// writes one; the board image embeds the same key). Default: the public development
+        /// key, if the board announces it (`cargo board` and `cargo board-l475` images). An
+        /// error with --link in-process, whose vehicle draws a fresh key per run.
+        #[arg(long, value_name = "FILE")]
+        key: Option<PathBuf>,
         /// Board ELF for --link pty (default: the --machine's image, built by `cargo board`
         /// for mps2-an386 or `cargo board-l475` for b-l475e-iot01a).
         #[arg(long)]
@@ -98,6 +104,17 @@ enum Cmd {
         /// default: as fast as the link allows, or 1 with --live.
         #[arg(long, value_name = "X")]
         pace: Option<f64>,
+    },
+    /// Writes a fresh random 256-bit link key (from the operating system's generator) to
+    /// FILE, mode 0600; never overwrites a file. Build a board image with
+    /// AUV_KEY_FILE=FILE and run host-sim with --key FILE.
+    Keygen {
+        /// The key file to create.
+        #[arg(long)]
+        out: PathBuf,
+        /// Key id, 0 to 254 (the vehicle announces it; 0 is the development key's).
+        #[arg(long, default_value_t = host_sim::keys::DEFAULT_KEY_ID)]
+        key_id: u8,
     },
     /// Random starts in parallel, the paper's global-stability claim measured: writes
     /// DIR/montecarlo.json. `--shard I/N` runs one deterministic slice of the campaign;
@@ -244,6 +261,10 @@ fn run_cli() -> Result<()> {
             std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
             println!("wrote {}", path.display());
         }
+        Cmd::Keygen { out, key_id } => {
+            let k = host_sim::keys::keygen(&out, key_id)?;
+            println!("wrote {} (key id {}, mode 0600)", out.display(), k.id);
+        }
         Cmd::Run {
             scenario,
             out,
@@ -252,6 +273,7 @@ fn run_cli() -> Result<()> {
             baud,
             idle_gap_ms,
             timeout_s,
+            key,
             firmware,
             machine,
             live,
@@ -267,6 +289,14 @@ fn run_cli() -> Result<()> {
                 LinkChoice::Serial(_) => cli::LinkKind::Serial,
             };
             cli::check_serial_only_options(kind, baud, idle_gap_ms)?;
+            anyhow::ensure!(
+                key.is_none() || kind != cli::LinkKind::InProcess,
+                "--key applies to --link pty and serial:PATH; the in-process vehicle draws a \
+                 fresh key per run"
+            );
+            let key = key
+                .map(|p| host_sim::keys::KeyMaterial::read(&p))
+                .transpose()?;
             let (machine, firmware) = cli::pty_board(kind, machine, firmware)?;
             let s = match scenario {
                 Some(p) => Scenario::load(&p)?,
@@ -301,6 +331,7 @@ fn run_cli() -> Result<()> {
             let opts = RunOptions {
                 capture,
                 timeout: std::time::Duration::from_secs_f64(timeout_s),
+                key,
             };
             let started = std::time::Instant::now();
             let mut progress = |f: f64| bar.set_position((f * 1000.0) as u64);

@@ -24,8 +24,9 @@ use postcard_schema::Schema;
 
 use crate::messages::{HostBound, VehicleBound, MAX_PAGE_WAYPOINTS, MISSION_WINDOW_WAYPOINTS};
 
-/// The frame format, hashed into the fingerprint.
-pub const FRAMING: &str = "postcard 1 | crc-32c le | cobs | 0x00";
+/// The frame format and the tag's construction ([`crate::auth`]), hashed into the fingerprint.
+pub const FRAMING: &str =
+    "postcard 1 | crc-32c le | cobs | 0x00 | auth-1: hmac-sha-256, 64-bit tag, session, counter";
 
 const FNV32_BASIS: u32 = 0x811c_9dc5;
 const FNV32_PRIME: u32 = 0x0100_0193;

@@ -7,6 +7,7 @@
 //! - [`decoder`]: the fixed-capacity streaming [`Decoder`] with resynchronisation and counters.
 //! - [`size`]: worst-case payload and frame sizes per message kind and direction.
 //! - [`fingerprint`]: the schema fingerprint carried in the [`Heartbeat`].
+//! - [`auth`]: the authentication tag of every request, the host's signer, key files.
 #![no_std]
 // Stricter than the workspace's `deny` (root Cargo.toml `[workspace.lints]`, which also
 // holds the panic lints): no `allow` can bring unsafe code in.
@@ -15,6 +16,7 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod auth;
 pub mod decoder;
 pub mod error;
 pub mod fingerprint;
@@ -30,7 +32,7 @@ pub use size::*;
 
 /// Protocol version carried in the heartbeat. Bump it for changes the fingerprint cannot see:
 /// units, frames, meaning of flag bits or enum variants, value ranges.
-pub const PROTOCOL_VERSION: u16 = 2;
+pub const PROTOCOL_VERSION: u16 = 3;
 
 /// Schema fingerprint carried in the heartbeat: a compile-time hash of the message layout, see
 /// [`fingerprint`]. It changes by itself whenever a wire type changes.

@@ -8,6 +8,8 @@ use heapless::Vec;
 use postcard_schema::Schema;
 use serde::{Deserialize, Serialize};
 
+pub use crate::auth::{Auth, AuthCounters, SignedRequest, VehicleHeartbeat};
+
 /// Most way-points one mission message ([`MissionUpload`] or [`MissionPage`]) carries.
 pub const MAX_PAGE_WAYPOINTS: usize = 16;
 
@@ -234,27 +236,50 @@ pub struct Heartbeat {
     pub schema_fingerprint: u32,
 }
 
-/// Messages from the host (simulator or navigation computer) to the vehicle autopilot.
+/// What the key authorises: every host-to-vehicle request that changes the vehicle's state.
+/// It crosses the link only inside a [`SignedRequest`] (SPEC.md section 9).
 // No heap on the vehicle, so the way-points stay inline: one decoded message is at most
 // `size_of::<VehicleBound>()` (one page of way-points), which is the point of a fixed-size
 // decoder.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Schema)]
-pub enum VehicleBound {
-    /// A navigation sample; the autopilot answers with one actuator command.
-    Sensor(SensorFrame),
+pub enum Request {
     /// A new mission.
     Mission(MissionUpload),
     /// New controller tuning.
     Params(ParamUpload),
     /// An operator command.
     Command(CommandRequest),
-    /// The host's schema identity.
-    Heartbeat(Heartbeat),
     /// The next way-points of the loaded mission.
     MissionPage(MissionPage),
     /// New operational limits.
     Limits(LimitsUpload),
+}
+
+impl Request {
+    /// The request's sequence number, echoed in its ack or nack.
+    pub fn seq(&self) -> u32 {
+        match self {
+            Self::Mission(m) => m.seq,
+            Self::Params(p) => p.seq,
+            Self::Command(c) => c.seq,
+            Self::MissionPage(p) => p.seq,
+            Self::Limits(l) => l.seq,
+        }
+    }
+}
+
+/// Messages from the host (simulator or navigation computer) to the vehicle autopilot.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Schema)]
+pub enum VehicleBound {
+    /// A navigation sample; the autopilot answers with one actuator command. Not signed
+    /// (SPEC.md section 9.4).
+    Sensor(SensorFrame),
+    /// A request with its authentication tag; answered by ack or nack.
+    Request(SignedRequest),
+    /// The host's schema identity.
+    Heartbeat(Heartbeat),
 }
 
 /// Autopilot modes.
@@ -391,6 +416,10 @@ pub struct Telemetry {
     pub link: LinkCounters,
     /// The vertical reference tracked in this step.
     pub vertical_mode: VerticalMode,
+    /// Requests refused by authentication since boot, by cause (SPEC.md section 9); `None`
+    /// until the first refusal, which keeps the four counters off the wire (and off the
+    /// step's encoding cost) while nothing was refused.
+    pub auth: Option<AuthCounters>,
 }
 
 /// Why a request was refused.
@@ -427,6 +456,15 @@ pub enum NackReason {
     WindowFull,
     /// An operational limit or failsafe-action value is out of its range.
     BadLimits,
+    /// The request's key id is not the vehicle's (SPEC.md section 9).
+    UnknownKey,
+    /// The request names another session than the vehicle's current one: signed before the
+    /// vehicle's last reboot, or for another vehicle (SPEC.md section 9.3).
+    StaleSession,
+    /// The authentication tag does not match the request (wrong key, or a modified request).
+    BadTag,
+    /// The tag is good but the counter is not above the last accepted one: a replay.
+    Replayed,
 }
 
 /// Messages from the vehicle autopilot to the host.
@@ -445,6 +483,6 @@ pub enum HostBound {
         /// Why.
         reason: NackReason,
     },
-    /// The vehicle's schema identity.
-    Heartbeat(Heartbeat),
+    /// The vehicle's schema identity and its authentication session.
+    Heartbeat(VehicleHeartbeat),
 }

@@ -12,6 +12,7 @@
 //! A frame adds the CRC-32C (4 bytes), the COBS overhead (one byte per started 254 bytes) and
 //! the `0x00` delimiter, see [`frame_len`].
 
+use crate::auth::TAG_LEN;
 use crate::framing::CRC_LEN;
 use crate::messages::MAX_PAGE_WAYPOINTS;
 
@@ -65,28 +66,57 @@ const PARAM_UPLOAD: usize = U32 + CONTROLLER_TUNING;
 const COMMAND: usize = TAG + F32; // largest variant: SetSpeed(f32)
 const COMMAND_REQUEST: usize = U32 + COMMAND;
 const HEARTBEAT: usize = U16 + U32;
+// The vehicle's heartbeat adds its key id and session.
+const VEHICLE_HEARTBEAT: usize = HEARTBEAT + U8 + U32;
+// `Auth`: key id, session, counter, tag.
+const AUTH: usize = U8 + U32 + U32 + TAG_LEN;
 const ACTUATOR_COMMAND: usize = U32 + 3 * F32 + TAG + U8;
 const LINK_COUNTERS: usize = 5 * U32;
-const TELEMETRY: usize =
-    U32 + TAG + TAG + U32 + 3 * F32 + 2 * F32 + 3 * F32 + 2 * F32 + U32 + LINK_COUNTERS + TAG;
+// `Option<AuthCounters>`: the tag, then the four counters when `Some`.
+const AUTH_COUNTERS: usize = 4 * U32;
+const TELEMETRY: usize = U32
+    + TAG
+    + TAG
+    + U32
+    + 3 * F32
+    + 2 * F32
+    + 3 * F32
+    + 2 * F32
+    + U32
+    + LINK_COUNTERS
+    + TAG
+    + (TAG + AUTH_COUNTERS);
 // Largest area: `Box` (4 floats); largest action: `Surface` (2 floats); the drop-weight bool.
 const OPERATIONAL_LIMITS: usize = 4 * F32 + (TAG + 4 * F32) + (TAG + 2 * F32) + U8;
 const LIMITS_UPLOAD: usize = U32 + OPERATIONAL_LIMITS;
 
+/// Most bytes authentication adds to a request: the `Request` variant index and the `Auth`
+/// block (key id, session and counter at their longest varints, the 8-byte tag). Typically
+/// 16: a 5-byte session, a 1-byte counter.
+pub const MAX_AUTH_OVERHEAD: usize = TAG + AUTH;
+
+/// A signed request's payload: `VehicleBound::Request`'s index, then the request (its own
+/// variant index and `body` bytes), then `Auth`.
+const fn signed(body: usize) -> usize {
+    TAG + TAG + body + AUTH
+}
+
 /// Largest postcard payload of `VehicleBound::Sensor`, bytes.
 pub const MAX_SENSOR_PAYLOAD: usize = TAG + SENSOR_FRAME;
 /// Largest postcard payload of `VehicleBound::Mission` (a full page of way-points), bytes.
-pub const MAX_MISSION_PAYLOAD: usize = TAG + MISSION_UPLOAD;
+pub const MAX_MISSION_PAYLOAD: usize = signed(MISSION_UPLOAD);
 /// Largest postcard payload of `VehicleBound::MissionPage` (a full page), bytes.
-pub const MAX_MISSION_PAGE_PAYLOAD: usize = TAG + MISSION_PAGE;
+pub const MAX_MISSION_PAGE_PAYLOAD: usize = signed(MISSION_PAGE);
 /// Largest postcard payload of `VehicleBound::Params`, bytes.
-pub const MAX_PARAMS_PAYLOAD: usize = TAG + PARAM_UPLOAD;
+pub const MAX_PARAMS_PAYLOAD: usize = signed(PARAM_UPLOAD);
 /// Largest postcard payload of `VehicleBound::Limits`, bytes.
-pub const MAX_LIMITS_PAYLOAD: usize = TAG + LIMITS_UPLOAD;
+pub const MAX_LIMITS_PAYLOAD: usize = signed(LIMITS_UPLOAD);
 /// Largest postcard payload of `VehicleBound::Command`, bytes.
-pub const MAX_COMMAND_PAYLOAD: usize = TAG + COMMAND_REQUEST;
-/// Largest postcard payload of a heartbeat (either direction), bytes.
+pub const MAX_COMMAND_PAYLOAD: usize = signed(COMMAND_REQUEST);
+/// Largest postcard payload of the host's heartbeat (`VehicleBound::Heartbeat`), bytes.
 pub const MAX_HEARTBEAT_PAYLOAD: usize = TAG + HEARTBEAT;
+/// Largest postcard payload of the vehicle's heartbeat (`HostBound::Heartbeat`), bytes.
+pub const MAX_VEHICLE_HEARTBEAT_PAYLOAD: usize = TAG + VEHICLE_HEARTBEAT;
 /// Largest postcard payload of `HostBound::Actuator`, bytes.
 pub const MAX_ACTUATOR_PAYLOAD: usize = TAG + ACTUATOR_COMMAND;
 /// Largest postcard payload of `HostBound::Telemetry`, bytes.
@@ -108,8 +138,10 @@ pub const MAX_PARAMS_FRAME: usize = frame_len(MAX_PARAMS_PAYLOAD);
 pub const MAX_LIMITS_FRAME: usize = frame_len(MAX_LIMITS_PAYLOAD);
 /// Largest on-wire command request, bytes including the delimiter.
 pub const MAX_COMMAND_FRAME: usize = frame_len(MAX_COMMAND_PAYLOAD);
-/// Largest on-wire heartbeat (either direction), bytes including the delimiter.
+/// Largest on-wire host heartbeat, bytes including the delimiter.
 pub const MAX_HEARTBEAT_FRAME: usize = frame_len(MAX_HEARTBEAT_PAYLOAD);
+/// Largest on-wire vehicle heartbeat, bytes including the delimiter.
+pub const MAX_VEHICLE_HEARTBEAT_FRAME: usize = frame_len(MAX_VEHICLE_HEARTBEAT_PAYLOAD);
 /// Largest on-wire actuator command, bytes including the delimiter.
 pub const MAX_ACTUATOR_FRAME: usize = frame_len(MAX_ACTUATOR_PAYLOAD);
 /// Largest on-wire telemetry message, bytes including the delimiter.
@@ -135,7 +167,7 @@ pub const MAX_HOST_BOUND_PAYLOAD: usize = max(
     max(MAX_ACTUATOR_PAYLOAD, MAX_TELEMETRY_PAYLOAD),
     max(
         max(MAX_ACK_PAYLOAD, MAX_NACK_PAYLOAD),
-        MAX_HEARTBEAT_PAYLOAD,
+        MAX_VEHICLE_HEARTBEAT_PAYLOAD,
     ),
 );
 

@@ -16,7 +16,7 @@ use protocol::*;
 /// Pinned value. If this fails, the wire schema changed: update SPEC.md (section 8 and the
 /// heartbeat examples), this constant, and tell every peer; bump `PROTOCOL_VERSION` too if
 /// the meaning of existing fields changed.
-const PINNED_FINGERPRINT: u32 = 0xaa3b_8fe2;
+const PINNED_FINGERPRINT: u32 = 0x58ae_804c;
 
 #[test]
 fn fingerprint_is_pinned() {

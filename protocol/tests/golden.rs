@@ -136,7 +136,7 @@ fn typical_sizes_quoted_in_spec() {
     };
     assert_eq!(len("sensor"), 79);
     assert_eq!(len("actuator"), 23);
-    assert_eq!(len("mission"), 73);
-    assert_eq!(len("mission-page"), 31);
-    assert_eq!(len("limits"), 51);
+    assert_eq!(len("mission"), 89);
+    assert_eq!(len("mission-page"), 47);
+    assert_eq!(len("limits"), 67);
 }

@@ -61,7 +61,7 @@ fn worst_case_payloads_equal_the_payload_constants() {
         MAX_TELEMETRY_PAYLOAD,
         MAX_ACK_PAYLOAD,
         MAX_NACK_PAYLOAD,
-        MAX_HEARTBEAT_PAYLOAD,
+        MAX_VEHICLE_HEARTBEAT_PAYLOAD,
     ];
     let msgs = worst_cases(0x7f7f_7f7f);
     assert_eq!(msgs.len(), expected.len());
@@ -95,20 +95,22 @@ fn direction_maxima_are_the_largest_kind() {
 fn maxima_quoted_in_spec() {
     let table = [
         (MAX_SENSOR_FRAME, 84),
-        (MAX_MISSION_FRAME, 367),
-        (MAX_MISSION_PAGE_FRAME, 355),
-        (MAX_PARAMS_FRAME, 60),
-        (MAX_COMMAND_FRAME, 17),
-        (MAX_LIMITS_FRAME, 55),
+        (MAX_MISSION_FRAME, 387),
+        (MAX_MISSION_PAGE_FRAME, 375),
+        (MAX_PARAMS_FRAME, 80),
+        (MAX_COMMAND_FRAME, 37),
+        (MAX_LIMITS_FRAME, 75),
         (MAX_HEARTBEAT_FRAME, 15),
+        (MAX_VEHICLE_HEARTBEAT_FRAME, 21),
         (MAX_ACTUATOR_FRAME, 26),
-        (MAX_TELEMETRY_FRAME, 90),
+        (MAX_TELEMETRY_FRAME, 111),
         (MAX_ACK_FRAME, 12),
         (MAX_NACK_FRAME, 13),
-        (MAX_VEHICLE_BOUND_FRAME, 367),
-        (MAX_HOST_BOUND_FRAME, 90),
-        (VEHICLE_BOUND_DECODE_CAPACITY, 364),
-        (HOST_BOUND_DECODE_CAPACITY, 88),
+        (MAX_VEHICLE_BOUND_FRAME, 387),
+        (MAX_HOST_BOUND_FRAME, 111),
+        (VEHICLE_BOUND_DECODE_CAPACITY, 384),
+        (HOST_BOUND_DECODE_CAPACITY, 109),
+        (MAX_AUTH_OVERHEAD, 20),
     ];
     for (i, (constant, spec)) in table.into_iter().enumerate() {
         assert_eq!(constant, spec, "row {i}");

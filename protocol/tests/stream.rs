@@ -236,14 +236,17 @@ fn destroyed_delimiter_between_large_frames_still_costs_one_frame() {
         vertical: VerticalReference::Depth,
     };
     let mission = |seq| {
-        VehicleBound::Mission(MissionUpload {
+        common::example_signed(
+            Request::Mission(MissionUpload {
+                seq,
+                lookahead_horizontal_m: 30.0,
+                lookahead_vertical_m: 10.0,
+                acceptance_radius_m: 5.0,
+                total_waypoints: 1000,
+                waypoints: heapless::Vec::from_slice(&[wp; MAX_PAGE_WAYPOINTS]).unwrap(),
+            }),
             seq,
-            lookahead_horizontal_m: 30.0,
-            lookahead_vertical_m: 10.0,
-            acceptance_radius_m: 5.0,
-            total_waypoints: 1000,
-            waypoints: heapless::Vec::from_slice(&[wp; MAX_PAGE_WAYPOINTS]).unwrap(),
-        })
+        )
     };
     let f1 = vframe(&mission(1));
     let mut stream = [f1.clone(), vframe(&mission(2))].concat();
@@ -262,7 +265,7 @@ fn host_decoder_decodes_host_bound_frames() {
             seq: 10,
             reason: NackReason::NoMission,
         },
-        HostBound::Heartbeat(HEARTBEAT),
+        HostBound::Heartbeat(common::example_vehicle_heartbeat()),
     ];
     let stream: Vec<u8> = msgs.iter().flat_map(hframe).collect();
     let mut d = HostDecoder::new();

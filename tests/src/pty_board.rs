@@ -3,6 +3,7 @@
 //! UART loop does), and hands host-sim the slave path, so the link's termios set-up, receive
 //! thread and failure handling are exercised without hardware.
 
+use host_sim::keys::KeyMaterial;
 use std::fs::File;
 use std::io::{Read, Write};
 use std::os::fd::{FromRawFd, OwnedFd};
@@ -131,12 +132,20 @@ pub fn opts_115200() -> SerialOptions {
     }
 }
 
-/// Host-sim's serial link on the slave, and the board started on the master.
+/// Host-sim's serial link on the slave, and the board started on the master. The board
+/// verifies with the development key, as a `cargo board` image does (host-sim signs with it
+/// when the board announces it).
 pub fn board_and_link(s: &Scenario) -> (PtyBoard, SerialLink) {
+    board_and_link_with_key(s, &KeyMaterial::development())
+}
+
+/// [`board_and_link`] with the board verifying with `key` (host-sim needs `--key`).
+pub fn board_and_link_with_key(s: &Scenario, key: &KeyMaterial) -> (PtyBoard, SerialLink) {
     let (master, slave) = pty_pair();
     let (link, budget) = SerialLink::open_for_rate(&slave, &opts_115200(), s.control_rate_hz)
         .unwrap_or_else(|e| panic!("opening {}: {e}", slave.display()));
     assert!(budget.busier_share < 1.0, "{budget:?}");
-    let board = PtyBoard::start(master, firmware_link(s).unwrap());
+    let session = host_sim::keys::random_session().unwrap();
+    let board = PtyBoard::start(master, firmware_link(s, key, session).unwrap());
     (board, link)
 }

@@ -48,6 +48,9 @@ impl Link for WaterTrackLoss {
     fn board_time(&mut self, now_ms: u32) -> Result<(), LinkError> {
         self.inner.board_time(now_ms)
     }
+    fn vehicle_key(&self) -> Option<host_sim::keys::KeyMaterial> {
+        self.inner.vehicle_key()
+    }
 }
 
 fn run_water_track_loss(name: &str, from_seq: u32) -> RunOutput {
@@ -60,6 +63,7 @@ fn run_water_track_loss(name: &str, from_seq: u32) -> RunOutput {
     let opts = RunOptions {
         capture: false,
         timeout: Duration::ZERO,
+        key: None,
     };
     run(&s, link, &opts, &mut |_| {}).expect("runs")
 }

@@ -171,7 +171,7 @@ fn killed_qemu_is_a_clear_error_within_the_timeout() {
 fn stalled_link_puts_the_board_into_failsafe_in_board_time() {
     use host_sim::link::session::Session;
     use host_sim::link::Link;
-    use protocol::{Command as Cmd, HostBound, HostDecoder, Mode, ParamUpload, VehicleBound};
+    use protocol::{Command as Cmd, HostBound, HostDecoder, Mode, ParamUpload, Request};
 
     let elf = board_image();
     let s = Scenario::case_study().unwrap();
@@ -179,16 +179,14 @@ fn stalled_link_puts_the_board_into_failsafe_in_board_time() {
     session.heartbeat(protocol::HEARTBEAT).unwrap();
     session
         .require(|seq| {
-            VehicleBound::Params(ParamUpload {
+            Request::Params(ParamUpload {
                 seq,
                 tuning: firmware::DEFAULT_TUNING,
             })
         })
         .unwrap();
     session
-        .require(|seq| {
-            VehicleBound::Mission(s.mission_stream().upload(seq).expect("two way-points"))
-        })
+        .require(|seq| Request::Mission(s.mission_stream().upload(seq).expect("two way-points")))
         .unwrap();
     session.command(Cmd::Arm).unwrap().unwrap();
     session.command(Cmd::Start).unwrap().unwrap();

@@ -20,6 +20,7 @@ use std::time::Duration;
 const CAPTURE: RunOptions = RunOptions {
     capture: true,
     timeout: Duration::ZERO,
+    key: None,
 };
 
 /// True if `sub` is `full` with some elements left out (order kept).
@@ -243,6 +244,9 @@ impl Link for Probe {
         self.record();
         Ok(())
     }
+    fn vehicle_key(&self) -> Option<host_sim::keys::KeyMaterial> {
+        self.inner.vehicle_key()
+    }
 }
 
 #[test]
@@ -447,6 +451,9 @@ impl Link for TelemetryLoss {
     fn board_time(&mut self, now_ms: u32) -> Result<(), LinkError> {
         self.inner.board_time(now_ms)
     }
+    fn vehicle_key(&self) -> Option<host_sim::keys::KeyMaterial> {
+        self.inner.vehicle_key()
+    }
 }
 
 #[test]
@@ -477,6 +484,7 @@ fn lost_telemetry_keeps_the_truth_errors_on_the_active_leg() {
     let opts = RunOptions {
         capture: false,
         timeout: Duration::ZERO,
+        key: None,
     };
     let lossy = run(&s, link, &opts, &mut |_| {}).expect("runs");
     assert!(

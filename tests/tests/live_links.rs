@@ -97,6 +97,7 @@ fn a_serial_link_run_streams_every_step_live() {
     let (board, link) = board_and_link(&s);
     let opts = RunOptions {
         timeout: Duration::from_secs(5),
+        key: None,
         ..RunOptions::default()
     };
     let out = run_observed(&s, link, &opts, &mut |_| {}, &mut view).expect("serial run");

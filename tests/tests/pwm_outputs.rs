@@ -91,6 +91,9 @@ impl Link for OutputsLink {
         self.drive();
         Ok(())
     }
+    fn vehicle_key(&self) -> Option<host_sim::keys::KeyMaterial> {
+        self.inner.vehicle_key()
+    }
 }
 
 /// The command a pulse stands for, in f64: the inverse of the 1000-1500-2000 µs calibration.
@@ -112,6 +115,7 @@ fn case_study_outputs_follow_commands_and_go_neutral_in_failsafe() {
         &RunOptions {
             capture: false,
             timeout: Duration::ZERO,
+            key: None,
         },
         &mut |_| {},
     )

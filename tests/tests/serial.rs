@@ -101,6 +101,7 @@ fn far_end_closing_mid_run_is_a_clear_error_before_the_timeout() {
     let path = link.path().to_path_buf();
     let opts = RunOptions {
         timeout: Duration::from_secs(2),
+        key: None,
         ..RunOptions::default()
     };
     let mode = board.mode.clone();
@@ -142,6 +143,7 @@ fn stalled_far_end_is_reported_within_the_timeout() {
     let (board, link) = board_and_link(&s);
     let opts = RunOptions {
         timeout: Duration::from_millis(500),
+        key: None,
         ..RunOptions::default()
     };
     let mode = board.mode.clone();

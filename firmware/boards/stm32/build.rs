@@ -1,5 +1,6 @@
-//! Linker setup for the chip the feature selects (`memory-f405.x` or `memory-l475.x`), and
-//! the vehicle parameters generated from host-sim's vehicle file: both in
+//! Linker setup for the chip the feature selects (`memory-f405.x` or `memory-l475.x`), the
+//! vehicle parameters generated from host-sim's vehicle file, and the link key (`AUV_KEY_FILE`
+//! or the `dev-key` feature; the build fails without either): all in
 //! `../common/build_support.rs`, shared with mps2-an386 (its module docs say why and how).
 
 #[path = "../common/build_support.rs"]
@@ -18,4 +19,5 @@ fn main() {
     };
     build_support::link_with_memory(memory);
     build_support::generate_vehicle();
+    build_support::generate_key();
 }

@@ -17,7 +17,14 @@
 //! `guidance` (route and LOS, [`crate::guidance::steer`]), [`crate::control::controller`]
 //! (references to actuator demands) and [`crate::wire`] (every conversion between wire and
 //! domain types). Failsafe output: propeller stopped, rudders neutral.
+//!
+//! Every request is signed: [`auth`] checks its key id, session, tag and counter before
+//! [`Autopilot::handle`] acts on it, and a refused request changes nothing but its refusal
+//! counter in telemetry. Sensor frames and heartbeats are not signed (protocol SPEC.md
+//! section 9). An autopilot gets its key with [`Autopilot::with_link_key`]; without one it
+//! refuses every request.
 
+pub mod auth;
 pub mod supervisor;
 mod track;
 mod tuning;
@@ -31,10 +38,12 @@ use crate::model::{ControlModel, ParamError, VehicleParams};
 pub use crate::navigation::body_to_ned;
 use crate::navigation::CurrentEstimate;
 use crate::wire;
+use auth::Verifier;
 use heapless::Vec;
+use protocol::auth::LinkKey;
 use protocol::{
-    ActuatorCommand, Command, ControllerTuning, FailsafeReason, Heartbeat, HostBound, LinkCounters,
-    Mode, NackReason, Telemetry, VehicleBound,
+    ActuatorCommand, AuthCounters, Command, ControllerTuning, FailsafeReason, HostBound,
+    LinkCounters, Mode, NackReason, Request, Telemetry, VehicleBound, VehicleHeartbeat,
 };
 use supervisor::{Supervisor, Transition};
 
@@ -81,6 +90,7 @@ pub struct Autopilot {
     telemetry: Telemetry,
     link: LinkCounters,
     last_cmd: ActuatorCommand,
+    auth: Verifier,
 }
 
 fn ack_or_nack(seq: u32, r: Result<(), NackReason>) -> HostBound {
@@ -145,10 +155,30 @@ impl Autopilot {
                 rejected_frames: 0,
                 link: LinkCounters::default(),
                 vertical_mode: protocol::VerticalMode::Depth,
+                auth: None,
             },
             link: LinkCounters::default(),
             last_cmd: neutral(0, Mode::Idle, 0),
+            auth: Verifier::locked(),
         })
+    }
+
+    /// The autopilot verifying requests with `key` in `session`: this boot's nonce, which the
+    /// board draws at boot (protocol SPEC.md section 9.3) and the heartbeat announces.
+    pub fn with_link_key(mut self, key: LinkKey, session: u32) -> Self {
+        self.set_link_key(key, session);
+        self
+    }
+
+    /// [`Self::with_link_key`] in place (a board keys the autopilot where it lives, without
+    /// moving it). Starts a new session: no counter of an earlier one is accepted.
+    pub fn set_link_key(&mut self, key: LinkKey, session: u32) {
+        self.auth = Verifier::new(key, session);
+    }
+
+    /// Requests refused by authentication since boot, by cause.
+    pub fn auth_counters(&self) -> AuthCounters {
+        self.auth.counters()
     }
 
     /// Current mode.
@@ -199,11 +229,12 @@ impl Autopilot {
         self.link = c;
     }
 
-    /// The heartbeat this vehicle sends.
-    pub fn heartbeat(&self) -> Heartbeat {
-        Heartbeat {
-            protocol_version: protocol::PROTOCOL_VERSION,
-            schema_fingerprint: protocol::SCHEMA_FINGERPRINT,
+    /// The heartbeat this vehicle sends: its schema, key id and session.
+    pub fn heartbeat(&self) -> VehicleHeartbeat {
+        VehicleHeartbeat {
+            schema: protocol::HEARTBEAT,
+            key_id: self.auth.key_id(),
+            session: self.auth.session(),
         }
     }
 
@@ -235,14 +266,38 @@ impl Autopilot {
                 let _ = out.push(HostBound::Actuator(cmd));
                 HostBound::Telemetry(self.telemetry)
             }
-            VehicleBound::Mission(m) => ack_or_nack(m.seq, self.load_mission(m)),
-            VehicleBound::MissionPage(p) => ack_or_nack(p.seq, self.load_page(p)),
-            VehicleBound::Params(p) => ack_or_nack(p.seq, self.load_tuning(&p.tuning)),
-            VehicleBound::Limits(l) => {
+            VehicleBound::Request(signed) => {
+                let seq = signed.request.seq();
+                match self.auth.check(signed) {
+                    Ok(()) => self.request(&signed.request, &mut out),
+                    Err(reason) => {
+                        self.telemetry.auth = Some(self.auth.counters());
+                        HostBound::Nack { seq, reason }
+                    }
+                }
+            }
+            VehicleBound::Heartbeat(h) => {
+                self.supervisor
+                    .set_schema_ok(protocol::schema_compatible(h));
+                HostBound::Heartbeat(self.heartbeat())
+            }
+        };
+        let _ = out.push(reply);
+        out
+    }
+
+    /// Acts on an authenticated request; its ack or nack (an abort also pushes the failsafe
+    /// command to `out`).
+    fn request(&mut self, request: &Request, out: &mut Replies) -> HostBound {
+        match request {
+            Request::Mission(m) => ack_or_nack(m.seq, self.load_mission(m)),
+            Request::MissionPage(p) => ack_or_nack(p.seq, self.load_page(p)),
+            Request::Params(p) => ack_or_nack(p.seq, self.load_tuning(&p.tuning)),
+            Request::Limits(l) => {
                 let rpm_max = self.control.limits.rpm_max;
                 ack_or_nack(l.seq, self.supervisor.set_limits(&l.limits, rpm_max))
             }
-            VehicleBound::Command(c) => {
+            Request::Command(c) => {
                 let r = self.command(c.command);
                 if r == Ok(Transition::Aborted) {
                     // Drive the actuators safe now, not at the next sensor frame (which may
@@ -253,18 +308,12 @@ impl Autopilot {
                         self.supervisor.failsafe_status(),
                     );
                     self.last_cmd = cmd;
+                    // Capacity 2, one push before the ack: cannot fail.
                     let _ = out.push(HostBound::Actuator(cmd));
                 }
                 ack_or_nack(c.seq, r.map(|_| ()))
             }
-            VehicleBound::Heartbeat(h) => {
-                self.supervisor
-                    .set_schema_ok(protocol::schema_compatible(h));
-                HostBound::Heartbeat(self.heartbeat())
-            }
-        };
-        let _ = out.push(reply);
-        out
+        }
     }
 
     // Not inlined into `handle` (nor are the page, command and tuning handlers, nor the step):

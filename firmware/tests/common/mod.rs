@@ -53,6 +53,7 @@ pub fn autopilot() -> Autopilot {
     TEMPLATE
         .get_or_init(|| {
             Autopilot::new(hugin(), AutopilotConfig::default(), DEFAULT_TUNING)
+                .map(keyed)
                 .expect("autopilot builds")
         })
         .clone()
@@ -93,4 +94,39 @@ pub fn is_neutral(c: &ActuatorCommand) -> bool {
 /// (rpm, dive rudder, steering rudder) of a command.
 pub fn outputs(c: &ActuatorCommand) -> [f32; 3] {
     [c.rpm, c.dive_rudder_rad, c.steering_rudder_rad]
+}
+
+/// The link key of the tests (key id [`TEST_KEY_ID`]).
+pub const TEST_KEY: [u8; protocol::auth::KEY_LEN] = [0x5a; protocol::auth::KEY_LEN];
+/// The key id of [`TEST_KEY`].
+pub const TEST_KEY_ID: u8 = 7;
+/// The vehicle session of the tests' autopilots.
+pub const TEST_SESSION: u32 = 0x5e55_1017;
+
+/// The tests' key.
+pub fn test_key() -> protocol::auth::LinkKey {
+    protocol::auth::LinkKey::new(TEST_KEY_ID, &TEST_KEY)
+}
+
+/// `ap` verifying with the tests' key in the tests' session.
+pub fn keyed(ap: firmware::Autopilot) -> firmware::Autopilot {
+    ap.with_link_key(test_key(), TEST_SESSION)
+}
+
+/// Counter of [`signed`]: one for the whole test binary, so it rises for every autopilot.
+static COUNTER: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+
+/// `request` signed with the tests' key and session and the next counter.
+pub fn signed(request: protocol::Request) -> protocol::VehicleBound {
+    let counter = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+    let tag = test_key().tag(TEST_SESSION, counter, &request);
+    protocol::VehicleBound::Request(protocol::SignedRequest {
+        request,
+        auth: protocol::Auth {
+            key_id: TEST_KEY_ID,
+            session: TEST_SESSION,
+            counter,
+            tag,
+        },
+    })
 }

@@ -3,8 +3,8 @@
 use super::{autopilot, mission, step};
 use firmware::{Autopilot, AutopilotConfig};
 use protocol::{
-    valid, ActuatorCommand, Command, CommandRequest, HostBound, MissionUpload, Mode, SensorFrame,
-    VehicleBound, HEARTBEAT,
+    valid, ActuatorCommand, Command, CommandRequest, HostBound, MissionUpload, Mode, Request,
+    SensorFrame, VehicleBound, HEARTBEAT,
 };
 
 /// The default configuration.
@@ -42,7 +42,7 @@ pub fn request(ap: &mut Autopilot, msg: VehicleBound) -> Option<HostBound> {
 pub fn command(ap: &mut Autopilot, command: Command) -> bool {
     let reply = request(
         ap,
-        VehicleBound::Command(CommandRequest { seq: 9, command }),
+        super::signed(Request::Command(CommandRequest { seq: 9, command })),
     );
     reply == Some(HostBound::Ack(9))
 }
@@ -63,7 +63,7 @@ pub fn test_mission() -> MissionUpload {
 pub fn start_tracking(ap: &mut Autopilot) {
     let _ = ap.handle(&VehicleBound::Heartbeat(HEARTBEAT));
     assert_eq!(
-        request(ap, VehicleBound::Mission(test_mission())),
+        request(ap, super::signed(Request::Mission(test_mission()))),
         Some(HostBound::Ack(3))
     );
     assert!(command(ap, Command::Arm));

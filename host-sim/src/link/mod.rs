@@ -13,6 +13,7 @@ pub mod serial;
 pub mod session;
 pub mod stream;
 
+use crate::keys::KeyMaterial;
 use firmware::link::FirmwareLink;
 use std::collections::VecDeque;
 use std::convert::Infallible;
@@ -40,6 +41,11 @@ pub trait Link {
     /// have their own timer, so the default does nothing.
     fn board_time(&mut self, _now_ms: u32) -> Result<(), LinkError> {
         Ok(())
+    }
+    /// The link key of a vehicle the host built itself (in-process), which the session signs
+    /// with when no `--key` was given. A board's key is in its image, so the default is none.
+    fn vehicle_key(&self) -> Option<KeyMaterial> {
+        None
     }
 }
 
@@ -89,15 +95,17 @@ impl embedded_io::Read for BytePipe {
 #[derive(Debug)]
 pub struct InProcessLink {
     firmware: FirmwareLink,
+    key: KeyMaterial,
     to_vehicle: BytePipe,
     to_host: BytePipe,
 }
 
 impl InProcessLink {
-    /// Wraps a firmware link.
-    pub fn new(firmware: FirmwareLink) -> Self {
+    /// Wraps a firmware link whose autopilot verifies with `key`.
+    pub fn new(firmware: FirmwareLink, key: KeyMaterial) -> Self {
         Self {
             firmware,
+            key,
             to_vehicle: BytePipe::default(),
             to_host: BytePipe::default(),
         }
@@ -143,5 +151,9 @@ impl Link for InProcessLink {
     fn board_time(&mut self, now_ms: u32) -> Result<(), LinkError> {
         let _ = self.firmware.tick(now_ms, &mut self.to_host);
         Ok(())
+    }
+
+    fn vehicle_key(&self) -> Option<KeyMaterial> {
+        Some(self.key)
     }
 }

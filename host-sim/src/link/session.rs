@@ -1,10 +1,19 @@
-//! The host's side of the protocol: framing, request/ack matching, lock-step exchanges and
-//! byte capture.
+//! The host's side of the protocol: framing, request signing, request/ack matching, lock-step
+//! exchanges and byte capture.
+//!
+//! Every request is signed (protocol SPEC.md section 9). The vehicle's heartbeat names its key
+//! id and session; [`Session::heartbeat`] picks the key (the session's own from `--key`, else
+//! the link's for an in-process vehicle, else the public development key if that is what the
+//! vehicle announces) and signs every later request for that session with a rising counter.
 
+use crate::keys::KeyMaterial;
 use crate::link::{Link, LinkError};
+use firmware::autopilot::auth::NO_KEY_ID;
+use protocol::auth::{Signer, DEV_KEY_ID};
 use protocol::{
     encode_vehicle_bound, ActuatorCommand, CommandRequest, HostBound, HostDecoder, LinkCounters,
-    NackReason, SensorFrame, Telemetry, VehicleBound, MAX_VEHICLE_BOUND_FRAME,
+    NackReason, Request, SensorFrame, SignedRequest, Telemetry, VehicleBound, VehicleHeartbeat,
+    MAX_VEHICLE_BOUND_FRAME,
 };
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -28,6 +37,23 @@ pub enum SessionError {
     /// A message could not be framed.
     #[error("cannot frame message: {0}")]
     Encode(protocol::FrameError),
+    /// No heartbeat exchange yet: requests cannot be signed without the vehicle's session.
+    #[error("request {seq} before the heartbeat exchange: no vehicle session to sign it for")]
+    NoSession {
+        /// Request sequence number.
+        seq: u32,
+    },
+    /// The vehicle announces a key id the host has no key for.
+    #[error(
+        "the vehicle verifies with key id {vehicle}, {host}; pass --key FILE with that key \
+         (`host-sim keygen` writes one; the board image embeds it at build time)"
+    )]
+    NoKey {
+        /// Key id the vehicle announced.
+        vehicle: u8,
+        /// What the host has, for the message.
+        host: String,
+    },
     /// The vehicle refused a request.
     #[error("vehicle refused request {seq}: {reason:?}")]
     Nack {
@@ -58,6 +84,8 @@ pub struct Session<L: Link> {
     rx: Vec<u8>,
     bytes_up: u64,
     bytes_down: u64,
+    key: Option<KeyMaterial>,
+    signer: Option<Signer>,
 }
 
 impl<L: Link> Session<L> {
@@ -73,7 +101,21 @@ impl<L: Link> Session<L> {
             rx: Vec::new(),
             bytes_up: 0,
             bytes_down: 0,
+            key: None,
+            signer: None,
         }
+    }
+
+    /// The session signing with `key` (`--key FILE`); `None` keeps the default choice
+    /// (module docs).
+    pub fn with_key(mut self, key: Option<KeyMaterial>) -> Self {
+        self.key = key;
+        self
+    }
+
+    /// The signer of the current vehicle session (after a heartbeat exchange).
+    pub fn signer(&self) -> Option<&Signer> {
+        self.signer.as_ref()
     }
 
     /// The link.
@@ -154,14 +196,29 @@ impl<L: Link> Session<L> {
         }
     }
 
-    /// Sends a request built with a fresh sequence number and waits for its ack or nack.
+    /// Sends a request built with a fresh sequence number, signed for the vehicle's session,
+    /// and waits for its ack or nack.
     pub fn request(
         &mut self,
-        build: impl FnOnce(u32) -> VehicleBound,
+        build: impl FnOnce(u32) -> Request,
     ) -> Result<Result<(), NackReason>, SessionError> {
         let seq = self.next_request;
+        let Some(signer) = self.signer.as_mut() else {
+            return Err(SessionError::NoSession { seq });
+        };
         self.next_request = self.next_request.wrapping_add(1);
-        self.send(&build(seq))?;
+        let signed = signer.sign_request(build(seq));
+        self.send_signed(&signed)
+    }
+
+    /// Sends a request exactly as signed (a recorded or edited one, to test the vehicle's
+    /// checks; [`Self::request`] signs fresh ones) and waits for the ack or nack of its `seq`.
+    pub fn send_signed(
+        &mut self,
+        signed: &SignedRequest,
+    ) -> Result<Result<(), NackReason>, SessionError> {
+        let seq = signed.request.seq();
+        self.send(&VehicleBound::Request(signed.clone()))?;
         self.wait_for("ack", seq, |m| match m {
             HostBound::Ack(s) if *s == seq => Some(Ok(())),
             HostBound::Nack { seq: s, reason } if *s == seq => Some(Err(*reason)),
@@ -170,7 +227,7 @@ impl<L: Link> Session<L> {
     }
 
     /// A request that must be acked.
-    pub fn require(&mut self, build: impl FnOnce(u32) -> VehicleBound) -> Result<(), SessionError> {
+    pub fn require(&mut self, build: impl FnOnce(u32) -> Request) -> Result<(), SessionError> {
         let seq = self.next_request;
         self.request(build)?
             .map_err(|reason| SessionError::Nack { seq, reason })
@@ -181,19 +238,49 @@ impl<L: Link> Session<L> {
         &mut self,
         command: protocol::Command,
     ) -> Result<Result<(), NackReason>, SessionError> {
-        self.request(|seq| VehicleBound::Command(CommandRequest { seq, command }))
+        self.request(|seq| Request::Command(CommandRequest { seq, command }))
     }
 
-    /// Exchanges heartbeats; returns the vehicle's.
-    pub fn heartbeat(
-        &mut self,
-        hb: protocol::Heartbeat,
-    ) -> Result<protocol::Heartbeat, SessionError> {
+    /// Exchanges heartbeats; returns the vehicle's. Picks the signing key for the vehicle's
+    /// key id (module docs) and signs later requests for the session it announces.
+    pub fn heartbeat(&mut self, hb: protocol::Heartbeat) -> Result<VehicleHeartbeat, SessionError> {
         self.send(&VehicleBound::Heartbeat(hb))?;
-        self.wait_for("heartbeat", 0, |m| match m {
+        let vehicle = self.wait_for("heartbeat", 0, |m| match m {
             HostBound::Heartbeat(h) => Some(*h),
             _ => None,
-        })
+        })?;
+        if let Some(signer) = self.signer.as_mut() {
+            if signer.key_id() == vehicle.key_id {
+                signer.set_session(vehicle.session);
+                return Ok(vehicle);
+            }
+        }
+        let key = match self.key.or_else(|| self.link.vehicle_key()) {
+            Some(k) if k.id == vehicle.key_id => k,
+            Some(k) => {
+                return Err(SessionError::NoKey {
+                    vehicle: vehicle.key_id,
+                    host: format!("the host's key has id {}", k.id),
+                })
+            }
+            None if vehicle.key_id == DEV_KEY_ID => KeyMaterial::development(),
+            None if vehicle.key_id == NO_KEY_ID => {
+                return Err(SessionError::NoKey {
+                    vehicle: vehicle.key_id,
+                    host: "which means it holds no key: its image embeds none, or its random \
+                           generator failed at boot (no session; docs/hil.md)"
+                        .to_string(),
+                })
+            }
+            None => {
+                return Err(SessionError::NoKey {
+                    vehicle: vehicle.key_id,
+                    host: "and the host has no key (no --key)".to_string(),
+                })
+            }
+        };
+        self.signer = Some(Signer::new(key.link_key(), vehicle.session));
+        Ok(vehicle)
     }
 
     /// Lock-step exchange: sends a sensor frame, waits for the actuator command answering it

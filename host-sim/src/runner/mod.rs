@@ -10,6 +10,7 @@ mod uploads;
 pub use observer::StepObserver;
 
 use crate::faults::{FaultLink, FaultStats, SensorFaults};
+use crate::keys::KeyMaterial;
 use crate::link::session::{Capture, Session, SessionError};
 use crate::link::{InProcessLink, Link};
 use crate::plant::{Plant, State};
@@ -58,6 +59,9 @@ pub struct RunOptions {
     pub capture: bool,
     /// Reply timeout for a lock-step exchange.
     pub timeout: Duration,
+    /// The key to sign requests with (`--key FILE`); `None`: the link's own (in-process), or
+    /// the development key when the vehicle announces it ([`Session::heartbeat`]).
+    pub key: Option<KeyMaterial>,
 }
 
 impl Default for RunOptions {
@@ -65,6 +69,7 @@ impl Default for RunOptions {
         Self {
             capture: false,
             timeout: Duration::from_secs(2),
+            key: None,
         }
     }
 }
@@ -79,19 +84,23 @@ pub fn vehicles(s: &Scenario) -> Result<(VehicleParams, VehicleParams)> {
     Ok((nominal, truth))
 }
 
-/// The firmware's link end as it would boot on a board, with the scenario's nominal vehicle.
-pub fn firmware_link(s: &Scenario) -> Result<FirmwareLink> {
+/// The firmware's link end as it would boot on a board, with the scenario's nominal vehicle,
+/// verifying requests with `key` in `session` (its boot nonce).
+pub fn firmware_link(s: &Scenario, key: &KeyMaterial, session: u32) -> Result<FirmwareLink> {
     let (nominal, _) = vehicles(s)?;
     let ap = Autopilot::new(nominal, s.autopilot_config(), DEFAULT_TUNING).map_err(|e| {
         let why = tuning_refusal(&e, s, &s.vehicle_path());
         anyhow!("firmware rejected the vehicle or the default tuning: {why}")
     })?;
-    Ok(FirmwareLink::new(ap))
+    Ok(FirmwareLink::new(ap.with_link_key(key.link_key(), session)))
 }
 
-/// [`firmware_link`] behind the in-process byte pipes.
+/// [`firmware_link`] behind the in-process byte pipes, with a fresh random key and session
+/// from the operating system (no two runs share them; the session signs with the same key).
 pub fn in_process_link(s: &Scenario) -> Result<InProcessLink> {
-    Ok(InProcessLink::new(firmware_link(s)?))
+    let key = KeyMaterial::random(crate::keys::DEFAULT_KEY_ID)?;
+    let session = crate::keys::random_session()?;
+    Ok(InProcessLink::new(firmware_link(s, &key, session)?, key))
 }
 
 /// Runs a scenario against the firmware in this process. The in-process firmware answers
@@ -191,7 +200,7 @@ fn run_inner<L: Link>(
     let link = FaultLink::new(link, &s.faults).context("scenario [faults]")?;
     let mut sensor_faults = SensorFaults::new(&s.faults).context("scenario [faults]")?;
     let tolerate = s.faults.link_faults_enabled();
-    let mut session = Session::new(link, opts.timeout, opts.capture);
+    let mut session = Session::new(link, opts.timeout, opts.capture).with_key(opts.key);
 
     // Handshake and uploads: each must be acked before the run starts.
     let mut mission = uploads::start(&mut session, s, nominal)?;

@@ -12,7 +12,7 @@ use firmware::guidance::Mission;
 use firmware::model::VehicleParams;
 use firmware::Autopilot;
 use protocol::{
-    Command, LimitsUpload, MissionPage, MissionUpload, NackReason, ParamUpload, VehicleBound,
+    Command, LimitsUpload, MissionPage, MissionUpload, NackReason, ParamUpload, Request,
 };
 
 /// Heartbeat, tuning, the mission's upload and as many pages as the window takes at leg 0,
@@ -23,16 +23,17 @@ pub(super) fn start<L: Link>(
     nominal: VehicleParams,
 ) -> Result<MissionStream> {
     let hb = session.heartbeat(protocol::HEARTBEAT)?;
-    if !protocol::schema_compatible(&hb) {
+    if !protocol::schema_compatible(&hb.schema) {
         bail!(
-            "vehicle schema {hb:?} differs from the host's {:?}",
+            "vehicle schema {:?} differs from the host's {:?}",
+            hb.schema,
             protocol::HEARTBEAT
         );
     }
     let tuning = s.tuning();
     let cfg = s.autopilot_config();
     session
-        .require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))
+        .require(|seq| Request::Params(ParamUpload { seq, tuning }))
         .map_err(|e| {
             refused(e, "tuning upload", || {
                 let why = Autopilot::new(nominal, cfg, tuning).err()?;
@@ -42,7 +43,7 @@ pub(super) fn start<L: Link>(
     if let Some(l) = &s.limits {
         let limits = l.to_wire();
         session
-            .require(|seq| VehicleBound::Limits(LimitsUpload { seq, limits }))
+            .require(|seq| Request::Limits(LimitsUpload { seq, limits }))
             .map_err(|e| {
                 refused(e, "limits upload", || {
                     let rpm_max = nominal.actuation.rpm_max;
@@ -61,7 +62,7 @@ pub(super) fn start<L: Link>(
         );
     };
     session
-        .require(|seq| VehicleBound::Mission(with_seq(upload.clone(), seq)))
+        .require(|seq| Request::Mission(with_seq(upload.clone(), seq)))
         .map_err(|e| {
             refused(e, "mission upload", || {
                 let why = Mission::new(&firmware::wire::mission_start(&upload), cfg.max_speed_mps)
@@ -115,7 +116,7 @@ pub(super) fn send_page<L: Link>(
         return Ok(false);
     };
     let r = session.request(|seq| {
-        VehicleBound::MissionPage(MissionPage {
+        Request::MissionPage(MissionPage {
             seq,
             first_index: page.first_index,
             waypoints: page.waypoints.clone(),
@@ -148,6 +149,6 @@ pub(super) fn send_page<L: Link>(
 pub(super) fn tuning_again<L: Link>(session: &mut Session<L>, s: &Scenario) -> Result<()> {
     let tuning = s.tuning();
     session
-        .require(|seq| VehicleBound::Params(ParamUpload { seq, tuning }))
+        .require(|seq| Request::Params(ParamUpload { seq, tuning }))
         .map_err(|e| anyhow!("tuning upload during the run refused: {e}"))
 }

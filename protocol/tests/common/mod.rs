@@ -35,14 +35,15 @@ impl Msg {
     pub fn max_frame(&self) -> usize {
         match self {
             Msg::V(VehicleBound::Sensor(_)) => MAX_SENSOR_FRAME,
-            Msg::V(VehicleBound::Mission(_)) => MAX_MISSION_FRAME,
-            Msg::V(VehicleBound::MissionPage(_)) => MAX_MISSION_PAGE_FRAME,
-            Msg::V(VehicleBound::Params(_)) => MAX_PARAMS_FRAME,
-            Msg::V(VehicleBound::Command(_)) => MAX_COMMAND_FRAME,
-            Msg::V(VehicleBound::Limits(_)) => MAX_LIMITS_FRAME,
-            Msg::V(VehicleBound::Heartbeat(_)) | Msg::H(HostBound::Heartbeat(_)) => {
-                MAX_HEARTBEAT_FRAME
-            }
+            Msg::V(VehicleBound::Request(s)) => match s.request {
+                Request::Mission(_) => MAX_MISSION_FRAME,
+                Request::MissionPage(_) => MAX_MISSION_PAGE_FRAME,
+                Request::Params(_) => MAX_PARAMS_FRAME,
+                Request::Command(_) => MAX_COMMAND_FRAME,
+                Request::Limits(_) => MAX_LIMITS_FRAME,
+            },
+            Msg::V(VehicleBound::Heartbeat(_)) => MAX_HEARTBEAT_FRAME,
+            Msg::H(HostBound::Heartbeat(_)) => MAX_VEHICLE_HEARTBEAT_FRAME,
             Msg::H(HostBound::Actuator(_)) => MAX_ACTUATOR_FRAME,
             Msg::H(HostBound::Telemetry(_)) => MAX_TELEMETRY_FRAME,
             Msg::H(HostBound::Ack(_)) => MAX_ACK_FRAME,
@@ -67,6 +68,45 @@ pub fn vpayload(m: &VehicleBound) -> Vec<u8> {
 /// Payload bytes of a host-bound message.
 pub fn hpayload(m: &HostBound) -> Vec<u8> {
     Msg::H(m.clone()).payload()
+}
+
+/// The key of SPEC.md's examples (section 9.6): bytes 0x00, 0x01, .., 0x1f, key id 1.
+pub const EXAMPLE_KEY: [u8; auth::KEY_LEN] = {
+    let mut k = [0u8; auth::KEY_LEN];
+    let mut i = 0;
+    while i < k.len() {
+        k[i] = i as u8;
+        i += 1;
+    }
+    k
+};
+/// The key id of the examples.
+pub const EXAMPLE_KEY_ID: u8 = 1;
+/// The vehicle session of the examples.
+pub const EXAMPLE_SESSION: u32 = 0x8badf00d;
+
+/// `request` signed with the example key, the example session and `counter`.
+pub fn example_signed(request: Request, counter: u32) -> VehicleBound {
+    let key = auth::LinkKey::new(EXAMPLE_KEY_ID, &EXAMPLE_KEY);
+    let tag = key.tag(EXAMPLE_SESSION, counter, &request);
+    VehicleBound::Request(SignedRequest {
+        request,
+        auth: Auth {
+            key_id: EXAMPLE_KEY_ID,
+            session: EXAMPLE_SESSION,
+            counter,
+            tag,
+        },
+    })
+}
+
+/// The vehicle's heartbeat of the examples.
+pub fn example_vehicle_heartbeat() -> VehicleHeartbeat {
+    VehicleHeartbeat {
+        schema: HEARTBEAT,
+        key_id: EXAMPLE_KEY_ID,
+        session: EXAMPLE_SESSION,
+    }
 }
 
 pub fn sensor_example() -> SensorFrame {
@@ -169,26 +209,39 @@ pub fn examples() -> Vec<(&'static str, Msg)> {
             ..LinkCounters::default()
         },
         vertical_mode: VerticalMode::Depth,
+        auth: None,
     };
     vec![
         ("sensor", Msg::V(VehicleBound::Sensor(sensor_example()))),
-        ("mission", Msg::V(VehicleBound::Mission(mission))),
-        ("mission-page", Msg::V(VehicleBound::MissionPage(page))),
-        ("params", Msg::V(VehicleBound::Params(params))),
-        ("limits", Msg::V(VehicleBound::Limits(limits))),
+        (
+            "mission",
+            Msg::V(example_signed(Request::Mission(mission), 1)),
+        ),
+        (
+            "mission-page",
+            Msg::V(example_signed(Request::MissionPage(page), 5)),
+        ),
+        ("params", Msg::V(example_signed(Request::Params(params), 2))),
+        ("limits", Msg::V(example_signed(Request::Limits(limits), 6))),
         (
             "command-arm",
-            Msg::V(VehicleBound::Command(CommandRequest {
-                seq: 9,
-                command: Command::Arm,
-            })),
+            Msg::V(example_signed(
+                Request::Command(CommandRequest {
+                    seq: 9,
+                    command: Command::Arm,
+                }),
+                3,
+            )),
         ),
         (
             "command-set-speed",
-            Msg::V(VehicleBound::Command(CommandRequest {
-                seq: 10,
-                command: Command::SetSpeed(1.5),
-            })),
+            Msg::V(example_signed(
+                Request::Command(CommandRequest {
+                    seq: 10,
+                    command: Command::SetSpeed(1.5),
+                }),
+                4,
+            )),
         ),
         (
             "heartbeat-vehicle-bound",
@@ -206,7 +259,7 @@ pub fn examples() -> Vec<(&'static str, Msg)> {
         ),
         (
             "heartbeat-host-bound",
-            Msg::H(HostBound::Heartbeat(HEARTBEAT)),
+            Msg::H(HostBound::Heartbeat(example_vehicle_heartbeat())),
         ),
     ]
 }
@@ -236,6 +289,17 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
         protocol_version: u16::MAX,
         schema_fingerprint: m,
     };
+    let signed = |request| {
+        VehicleBound::Request(SignedRequest {
+            request,
+            auth: Auth {
+                key_id: u8::MAX,
+                session: m,
+                counter: m,
+                tag: [0xff; auth::TAG_LEN],
+            },
+        })
+    };
     vec![
         Msg::V(VehicleBound::Sensor(SensorFrame {
             seq: m,
@@ -248,20 +312,20 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
             valid: u8::MAX,
             altitude_m: Some(f),
         })),
-        Msg::V(VehicleBound::Mission(MissionUpload {
+        Msg::V(signed(Request::Mission(MissionUpload {
             seq: m,
             lookahead_horizontal_m: f,
             lookahead_vertical_m: f,
             acceptance_radius_m: f,
             total_waypoints: m,
             waypoints: waypoints.clone(),
-        })),
-        Msg::V(VehicleBound::MissionPage(MissionPage {
+        }))),
+        Msg::V(signed(Request::MissionPage(MissionPage {
             seq: m,
             first_index: m,
             waypoints,
-        })),
-        Msg::V(VehicleBound::Params(ParamUpload {
+        }))),
+        Msg::V(signed(Request::Params(ParamUpload {
             seq: m,
             tuning: ControllerTuning {
                 surge_pitch_poles: [f; 4],
@@ -273,13 +337,13 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
                 pitch_reference_limit_rad: f,
                 integral_los_gain: f,
             },
-        })),
-        Msg::V(VehicleBound::Command(CommandRequest {
+        }))),
+        Msg::V(signed(Request::Command(CommandRequest {
             seq: m,
             command: Command::SetSpeed(f),
-        })),
+        }))),
         Msg::V(VehicleBound::Heartbeat(heartbeat)),
-        Msg::V(VehicleBound::Limits(LimitsUpload {
+        Msg::V(signed(Request::Limits(LimitsUpload {
             seq: m,
             limits: OperationalLimits {
                 max_depth_m: f,
@@ -296,7 +360,7 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
                 },
                 drop_weight: true,
             },
-        })),
+        }))),
         Msg::H(HostBound::Actuator(ActuatorCommand {
             seq: m,
             rpm: f,
@@ -317,13 +381,23 @@ pub fn worst_cases(bits: u32) -> Vec<Msg> {
             rejected_frames: m,
             link: counters,
             vertical_mode: VerticalMode::Surfacing,
+            auth: Some(AuthCounters {
+                unknown_key: m,
+                stale_session: m,
+                bad_tag: m,
+                replayed: m,
+            }),
         })),
         Msg::H(HostBound::Ack(m)),
         Msg::H(HostBound::Nack {
             seq: m,
             reason: NackReason::SchemaMismatch,
         }),
-        Msg::H(HostBound::Heartbeat(heartbeat)),
+        Msg::H(HostBound::Heartbeat(VehicleHeartbeat {
+            schema: heartbeat,
+            key_id: u8::MAX,
+            session: m,
+        })),
     ]
 }
 
@@ -448,18 +522,40 @@ pub fn any_heartbeat() -> impl Strategy<Value = Heartbeat> {
     })
 }
 
+pub fn any_request() -> impl Strategy<Value = Request> {
+    prop_oneof![
+        any_mission().prop_map(Request::Mission),
+        (any_varint_u32(), any_tuning())
+            .prop_map(|(seq, tuning)| Request::Params(ParamUpload { seq, tuning })),
+        (any_varint_u32(), any_command())
+            .prop_map(|(seq, command)| Request::Command(CommandRequest { seq, command })),
+        any_mission_page().prop_map(Request::MissionPage),
+        (any_varint_u32(), any_limits())
+            .prop_map(|(seq, limits)| Request::Limits(LimitsUpload { seq, limits })),
+    ]
+}
+
+pub fn any_auth() -> impl Strategy<Value = Auth> {
+    (
+        any::<u8>(),
+        any_varint_u32(),
+        any_varint_u32(),
+        any::<[u8; auth::TAG_LEN]>(),
+    )
+        .prop_map(|(key_id, session, counter, tag)| Auth {
+            key_id,
+            session,
+            counter,
+            tag,
+        })
+}
+
 pub fn any_vehicle_bound() -> impl Strategy<Value = VehicleBound> {
     prop_oneof![
         4 => any_sensor().prop_map(VehicleBound::Sensor),
-        1 => any_mission().prop_map(VehicleBound::Mission),
-        1 => (any_varint_u32(), any_tuning())
-            .prop_map(|(seq, tuning)| VehicleBound::Params(ParamUpload { seq, tuning })),
-        1 => (any_varint_u32(), any_command())
-            .prop_map(|(seq, command)| VehicleBound::Command(CommandRequest { seq, command })),
+        5 => (any_request(), any_auth())
+            .prop_map(|(request, auth)| VehicleBound::Request(SignedRequest { request, auth })),
         1 => any_heartbeat().prop_map(VehicleBound::Heartbeat),
-        1 => any_mission_page().prop_map(VehicleBound::MissionPage),
-        1 => (any_varint_u32(), any_limits())
-            .prop_map(|(seq, limits)| VehicleBound::Limits(LimitsUpload { seq, limits })),
     ]
 }
 
@@ -540,6 +636,10 @@ pub fn any_nack_reason() -> impl Strategy<Value = NackReason> {
         PageOutOfOrder,
         WindowFull,
         BadLimits,
+        UnknownKey,
+        StaleSession,
+        BadTag,
+        Replayed,
     ])
 }
 
@@ -572,10 +672,15 @@ pub fn any_telemetry() -> impl Strategy<Value = Telemetry> {
             any_varint_u32(),
         ),
         (f3(), f2(), f3(), f2()),
-        (any_varint_u32(), counters, any_vertical_mode()),
+        (
+            any_varint_u32(),
+            counters,
+            any_vertical_mode(),
+            proptest::option::of(proptest::array::uniform4(any_varint_u32())),
+        ),
     )
         .prop_map(
-            |((seq, mode, failsafe_reason, active_leg), (p, l, r, s), (rejected, link, vm))| {
+            |((seq, mode, failsafe_reason, active_leg), (p, l, r, s), (rejected, link, vm, a))| {
                 Telemetry {
                     seq,
                     mode,
@@ -588,6 +693,12 @@ pub fn any_telemetry() -> impl Strategy<Value = Telemetry> {
                     rejected_frames: rejected,
                     link,
                     vertical_mode: vm,
+                    auth: a.map(|a| AuthCounters {
+                        unknown_key: a[0],
+                        stale_session: a[1],
+                        bad_tag: a[2],
+                        replayed: a[3],
+                    }),
                 }
             },
         )
@@ -600,7 +711,9 @@ pub fn any_host_bound() -> impl Strategy<Value = HostBound> {
         1 => any_varint_u32().prop_map(HostBound::Ack),
         1 => (any_varint_u32(), any_nack_reason())
             .prop_map(|(seq, reason)| HostBound::Nack { seq, reason }),
-        1 => any_heartbeat().prop_map(HostBound::Heartbeat),
+        1 => (any_heartbeat(), any::<u8>(), any_varint_u32()).prop_map(|(schema, key_id, session)| {
+            HostBound::Heartbeat(VehicleHeartbeat { schema, key_id, session })
+        }),
     ]
 }
 

@@ -33,6 +33,10 @@
 //! - **Parameter uploads.** While no byte is waiting, the loop runs one slice of a pending
 //!   gain synthesis ([`FirmwareLink::background`]), so an upload in flight never makes a step
 //!   late by more than one slice.
+//! - **Authentication.** Requests are verified with the link key embedded at build time
+//!   (`AUV_KEY_FILE`, or `--features dev-key`; `cargo board` builds the latter) in a session
+//!   drawn at boot; [`auth_cost`] says what the session is on this board and measures the
+//!   verification.
 //! - **defmt** (feature `defmt`, not in the default image): mode changes, failsafe reasons
 //!   and link counters as defmt frames on the semihosting stdout (`events`); the text lines
 //!   move to the semihosting stderr, so host-sim's pty link still sees its ready line.
@@ -45,6 +49,7 @@
     clippy::indexing_slicing
 )]
 
+mod auth_cost;
 #[cfg(feature = "defmt")]
 mod events;
 mod log;
@@ -129,6 +134,12 @@ fn main() -> ! {
         // (crate::log); build.rs validates the same vehicle on the host, so this is not reached.
         fail("autopilot rejected the vehicle or tuning")
     };
+    // Requests are verified with the key embedded at build time, in this boot's session.
+    let key = auth_cost::link_key();
+    let session = auth_cost::boot_session();
+    auth_cost::report(&clock, &key, session);
+    // In place: the autopilot is kilobytes, and a by-value move would copy it on this frame.
+    link.autopilot.set_link_key(key, session);
     Line::new()
         .str(step_cost::CALIBRATION_PREFIX)
         .num(step_cost::CALIBRATION_INSTRUCTIONS)

@@ -12,8 +12,9 @@
 //! constant-folded from a call site. No autopilot is constructed.
 //!
 //! Checked: [`Autopilot::new`] (vehicle and tuning validation, gain synthesis),
-//! [`Autopilot::handle`] for any message (sensor frames, mission uploads and pages, parameter
-//! uploads with their synthesis, commands, heartbeats), [`Autopilot::step`],
+//! [`Autopilot::handle`] for any message (sensor frames, signed mission uploads and pages,
+//! parameter uploads with their synthesis, commands, heartbeats; the HMAC verification of each),
+//! keying an autopilot ([`Autopilot::with_link_key`]), [`Autopilot::step`],
 //! [`Autopilot::board_tick`], the whole link ([`FirmwareLink::on_bytes`],
 //! [`FirmwareLink::tick`] and [`FirmwareLink::background`], one slice of a pending synthesis), the sensor path on the wire (the decoder for any byte stream,
 //! `step`, the encoder, a byte sink), and framing any vehicle-to-host message. Synthesis can be
@@ -205,6 +206,21 @@ pub fn check_new(
     Autopilot::new(params, cfg, tuning)
 }
 
+/// Checked: keying the autopilot at boot (the HMAC key schedule) and one request's
+/// verification on its own (also reached through [`check_handle`] for a keyed autopilot).
+#[no_mangle]
+pub fn check_link_key(
+    ap: Autopilot,
+    id: u8,
+    key: &[u8; protocol::auth::KEY_LEN],
+    session: u32,
+    signed: &protocol::SignedRequest,
+) -> (Autopilot, bool) {
+    let key = protocol::auth::LinkKey::new(id, key);
+    let ok = key.verify(&signed.request, &signed.auth);
+    (ap.with_link_key(key, session), ok)
+}
+
 /// Checked with `deliberate-panic` only: indexes an array with a value from the input, so the
 /// bounds-check panic survives and the link must fail.
 #[cfg(feature = "deliberate-panic")]
@@ -224,6 +240,7 @@ fn main() -> ! {
     black_box(check_on_bytes as fn(_, _, _) -> _);
     black_box(check_new as fn(_, _, _) -> _);
     black_box(check_synthesis_slice as fn(_) -> _);
+    black_box(check_link_key as fn(_, _, _, _, _) -> _);
     #[cfg(feature = "deliberate-panic")]
     black_box(check_deliberate_panic as fn(_) -> _);
     loop {

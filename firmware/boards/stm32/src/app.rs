@@ -21,6 +21,9 @@
 //!   after reset) and while the IWDG reset is in progress the pins float: no pulses, which a
 //!   servo answers by holding or going limp and a common ESC by stopping (fit pull-downs on
 //!   the signal lines so "no signal" is unambiguous).
+//! - **Requests.** Verified with the link key embedded at build time in a session drawn from
+//!   the chip's RNG once the autopilot is built ([`crate::session`]: what happens when the RNG
+//!   fails, and on the emulated board that has none).
 //! - **Hardware watchdog.** IWDG, [`WATCHDOG_MS`], started once the autopilot is built and
 //!   fed every loop pass; it runs from the ~32 kHz LSI, whose spread makes the timeout
 //!   approximate. Frozen while a debugger halts the core.
@@ -36,6 +39,7 @@ use firmware::model::{ActuationParams, DampingParams, MassParams, VehicleParams}
 use firmware::pwm::{PwmCalibration, ServoOutputs};
 use firmware::{Autopilot, AutopilotConfig, DEFAULT_TUNING};
 
+use crate::session::{self, Draw};
 use crate::usart::{HostLink, UsartRegs};
 
 include!(concat!(env!("OUT_DIR"), "/vehicle.rs"));
@@ -68,6 +72,9 @@ pub trait Board: Sized {
     fn start_watchdog(&mut self);
     /// Reloads the IWDG.
     fn feed_watchdog(&mut self);
+    /// Draws from the RNG (enabled and clocked by [`Board::init`]) through
+    /// [`session::draw`], or [`Draw::Missing`] if the RNG's enable bit does not read back.
+    fn draw_random(&mut self) -> Draw;
     /// Writes the neutral pulse straight into the timer's compare registers, for paths that no
     /// longer own the outputs (panic).
     fn safe_outputs();
@@ -106,6 +113,7 @@ pub fn run<B: Board>() -> ! {
     };
     let Some(parts) = B::init() else { halt::<B>() };
     let mut board = parts.board;
+    let hclk_hz = parts.hclk_hz;
     // Outputs first: neutral before anything slow (gain synthesis) runs.
     let mut outputs =
         match ServoOutputs::new(parts.dive, parts.steering, parts.thruster, CALIBRATION) {
@@ -116,7 +124,7 @@ pub fn run<B: Board>() -> ! {
         };
 
     cp.SYST.set_clock_source(SystClkSource::Core);
-    cp.SYST.set_reload((parts.hclk_hz / 1000).saturating_sub(1));
+    cp.SYST.set_reload((hclk_hz / 1000).saturating_sub(1));
     cp.SYST.clear_current();
     cp.SYST.enable_interrupt();
     cp.SYST.enable_counter();
@@ -128,6 +136,13 @@ pub fn run<B: Board>() -> ! {
         Err(_) => halt::<B>(),
     };
     let mut link = FirmwareLink::new(autopilot);
+    // After the gain synthesis, so that the emulated board's fallback session includes its
+    // time. Without a session the autopilot keeps no key: it refuses every request, is never
+    // armed, and the outputs stay neutral (crate::session).
+    if let Some((key, session)) = session::boot_key(board.draw_random(), now_ms, hclk_hz) {
+        // In place: the autopilot is kilobytes, and a by-value move would copy it on this frame.
+        link.autopilot.set_link_key(key, session);
+    }
     board.start_watchdog();
 
     let mut rx = [0u8; 64];

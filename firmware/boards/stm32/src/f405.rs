@@ -6,7 +6,8 @@
 //!   peripheral blocks as Pixhawk's STM32F427 (a port is the HAL feature, the memory map and
 //!   pins).
 //! - **Clocks.** [`HSE_HZ`] crystal → PLL → 168 MHz SYSCLK/HCLK, APB1 42 MHz (timers
-//!   84 MHz), APB2 84 MHz. The crystal is a board assumption: set [`HSE_HZ`] to yours.
+//!   84 MHz), APB2 84 MHz, and the PLL's 48 MHz output for the RNG (the boot session,
+//!   `crate::session`). The crystal is a board assumption: set [`HSE_HZ`] to yours.
 //! - **Outputs.** TIM3 counts at 1 MHz with a 20 000-count period, so the duty is the pulse
 //!   in µs; PA6, PA7, PB0 (CH1-CH3).
 //! - **Link.** USART2, PA2 TX / PA3 RX.
@@ -19,6 +20,7 @@ use stm32f4xx_hal::timer::PwmChannel;
 use stm32f4xx_hal::watchdog::IndependentWatchdog;
 
 use crate::app::{Board, Parts, BAUD, CALIBRATION, WATCHDOG_MS};
+use crate::session::{self, Draw, RngRead};
 use crate::usart::{self, RxPoll, UsartRegs};
 use firmware::pwm::{self, SERVO_PERIOD_US};
 
@@ -28,9 +30,10 @@ pub const HSE_HZ: u32 = 8_000_000;
 /// System and AHB clock, Hz (the F405's maximum).
 pub const SYSCLK_HZ: u32 = 168_000_000;
 
-/// The F405 board: its watchdog (everything else is owned by the loop).
+/// The F405 board: its watchdog and RNG (everything else is owned by the loop).
 pub struct F405 {
     watchdog: IndependentWatchdog,
+    rng: pac::RNG,
 }
 
 /// USART2's data path (SR, DR).
@@ -99,7 +102,9 @@ impl Board for F405 {
             RccConfig::hse(HSE_HZ.Hz())
                 .sysclk(SYSCLK_HZ.Hz())
                 .pclk1((SYSCLK_HZ / 4).Hz())
-                .pclk2((SYSCLK_HZ / 2).Hz()),
+                .pclk2((SYSCLK_HZ / 2).Hz())
+                // The RNG's 48 MHz clock (PLLQ).
+                .require_pll48clk(),
         );
         let gpioa = dp.GPIOA.split(&mut rcc);
         let gpiob = dp.GPIOB.split(&mut rcc);
@@ -129,6 +134,11 @@ impl Board for F405 {
         // the atomics; unmasking cannot break a critical section in progress here.
         unsafe { cortex_m::peripheral::NVIC::unmask(pac::Interrupt::USART2) };
 
+        // Clock on, reset, RNGEN set; the HAL asserts the 48 MHz clock is at least HCLK / 16,
+        // which the configuration above guarantees. Read through the registers
+        // (`draw_random`): the HAL's own read waits without bound.
+        let rng = dp.RNG.constrain(&mut rcc).release();
+
         let watchdog = IndependentWatchdog::new(dp.IWDG);
         watchdog.stop_on_debug(&dp.DBGMCU, true);
         Some(Parts {
@@ -136,7 +146,7 @@ impl Board for F405 {
             steering,
             thruster,
             hclk_hz: rcc.clocks.hclk().raw(),
-            board: F405 { watchdog },
+            board: F405 { watchdog, rng },
         })
     }
 
@@ -146,6 +156,23 @@ impl Board for F405 {
 
     fn feed_watchdog(&mut self) {
         self.watchdog.feed();
+    }
+
+    fn draw_random(&mut self) -> Draw {
+        let rng = &self.rng;
+        if rng.cr().read().rngen().bit_is_clear() {
+            return Draw::Missing;
+        }
+        session::draw(|| {
+            let sr = rng.sr().read();
+            if sr.cecs().bit_is_set() || sr.secs().bit_is_set() {
+                RngRead::Fault
+            } else if sr.drdy().bit_is_set() {
+                RngRead::Word(rng.dr().read().rndata().bits())
+            } else {
+                RngRead::Pending
+            }
+        })
     }
 
     fn safe_outputs() {

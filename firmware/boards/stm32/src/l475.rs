@@ -4,7 +4,9 @@
 //!
 //! - **Chip.** STM32L475VG (Cortex-M4F, 80 MHz, 1 MiB flash, 96 KiB SRAM1 + 32 KiB SRAM2).
 //! - **Clocks.** HSI16 → PLL (÷1, ×10, ÷2) → 80 MHz SYSCLK/HCLK, APB1 and APB2 80 MHz (timers
-//!   80 MHz). No crystal is assumed: the kit fits none for the HSE.
+//!   80 MHz). No crystal is assumed: the kit fits none for the HSE. MSI at 48 MHz clocks the
+//!   RNG (the boot session, `crate::session`; CLK48SEL = MSI): the PLL's 160 MHz VCO gives no
+//!   48 MHz on its Q output, and the L475 has no HSI48.
 //! - **Outputs.** TIM2 at 50 Hz from the 80 MHz timer clock (prescaler 25, 64 000 counts per
 //!   20 ms frame); PA0, PA1, PA2 (CH1-CH3; Arduino D1, D0, D10 on the kit).
 //! - **Link.** USART1, PB6 TX / PB7 RX.
@@ -20,15 +22,25 @@ use stm32l4xx_hal::serial::{Config as SerialConfig, Event, Serial};
 use stm32l4xx_hal::watchdog::IndependentWatchdog;
 
 use crate::app::{Board, Parts, BAUD, CALIBRATION, WATCHDOG_MS};
+use crate::session::{self, Draw, RngRead};
 use crate::usart::{self, RxPoll, UsartRegs};
 use firmware::pwm;
 
 /// System and AHB clock, Hz (the L475's maximum).
 pub const SYSCLK_HZ: u32 = 80_000_000;
 
-/// The L475 board: its watchdog (everything else is owned by the loop).
+/// MSIRANGE for 48 MHz (RM0351, RCC_CR).
+const MSI_RANGE_48MHZ: u8 = 0b1011;
+/// CLK48SEL for MSI (RM0351, RCC_CCIPR).
+const CLK48SEL_MSI: u8 = 0b11;
+/// Polls of MSIRDY before the RNG is enabled anyway (a clock that never starts is then the
+/// RNG's clock error, `crate::session`).
+const MSI_POLLS: u32 = 100_000;
+
+/// The L475 board: its watchdog and RNG (everything else is owned by the loop).
 pub struct L475 {
     watchdog: IndependentWatchdog,
+    rng: pac::RNG,
 }
 
 /// A TIM2 channel of stm32l4xx-hal (embedded-hal 0.2 `PwmPin`) as an embedded-hal 1.0
@@ -170,6 +182,31 @@ impl Board for L475 {
         // the atomics; unmasking cannot break a critical section in progress here.
         unsafe { cortex_m::peripheral::NVIC::unmask(pac::Interrupt::USART1) };
 
+        // The RNG's 48 MHz clock: stm32l4xx-hal sets MSI to 48 MHz only as part of `freeze`,
+        // whose HSI16 start then rewrites RCC_CR and undoes it, so it is set here, after
+        // `freeze` (which left MSI off: MSIRANGE may be written while it is off).
+        // SAFETY: single-threaded boot, no interrupt touches RCC; `rcc` (the HAL's) is not
+        // used for CR, CCIPR or AHB2ENR's RNG bit again.
+        let rcc_regs = unsafe { &*pac::RCC::ptr() };
+        rcc_regs.cr.modify(|_, w| {
+            // SAFETY: a valid MSIRANGE value.
+            unsafe { w.msirange().bits(MSI_RANGE_48MHZ) };
+            w.msirgsel().set_bit().msion().set_bit()
+        });
+        for _ in 0..MSI_POLLS {
+            if rcc_regs.cr.read().msirdy().bit_is_set() {
+                break;
+            }
+        }
+        // SAFETY: a valid CLK48SEL value.
+        rcc_regs
+            .ccipr
+            .modify(|_, w| unsafe { w.clk48sel().bits(CLK48SEL_MSI) });
+        rcc_regs.ahb2enr.modify(|_, w| w.rngen().set_bit());
+        let _ = rcc_regs.ahb2enr.read(); // the clock is on once the write has completed
+        let rng = dp.RNG;
+        rng.cr.modify(|_, w| w.rngen().set_bit());
+
         let watchdog = IndependentWatchdog::new(dp.IWDG);
         watchdog.stop_on_debug(&dp.DBGMCU, true);
         Some(Parts {
@@ -177,7 +214,7 @@ impl Board for L475 {
             steering: Channel(steering),
             thruster: Channel(thruster),
             hclk_hz: clocks.hclk().raw(),
-            board: L475 { watchdog },
+            board: L475 { watchdog, rng },
         })
     }
 
@@ -187,6 +224,24 @@ impl Board for L475 {
 
     fn feed_watchdog(&mut self) {
         self.watchdog.feed();
+    }
+
+    fn draw_random(&mut self) -> Draw {
+        let rng = &self.rng;
+        // QEMU's b-l475e-iot01a: an unimplemented device at the RNG's address (crate::session).
+        if rng.cr.read().rngen().bit_is_clear() {
+            return Draw::Missing;
+        }
+        session::draw(|| {
+            let sr = rng.sr.read();
+            if sr.cecs().bit_is_set() || sr.secs().bit_is_set() {
+                RngRead::Fault
+            } else if sr.drdy().bit_is_set() {
+                RngRead::Word(rng.dr.read().rndata().bits())
+            } else {
+                RngRead::Pending
+            }
+        })
     }
 
     fn safe_outputs() {

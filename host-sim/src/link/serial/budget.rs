@@ -76,20 +76,20 @@ mod tests {
     #[test]
     fn the_case_study_rate_fits_115200_but_not_9600() {
         let b = link_budget(115_200, 10.0).expect("fits");
-        // 116 B down per step at 10 bits per byte and 10 Hz: 11,600 bit/s.
+        // 137 B down per step at 10 bits per byte and 10 Hz: 13,700 bit/s.
         let down = (protocol::MAX_ACTUATOR_FRAME + protocol::MAX_TELEMETRY_FRAME) as f64;
         assert!((b.busier_share - down * 100.0 / 115_200.0).abs() < 1e-12);
         assert!(b.warning().is_none());
         let e = link_budget(9600, 10.0).expect_err("too slow").to_string();
         assert!(e.contains("9600 baud cannot carry a 10 Hz loop"), "{e}");
-        // 116 + 84 B a round trip need 20,000 bit/s: 19,200 is too slow for lock-step.
+        // 137 + 84 B a round trip need 22,100 bit/s: 19,200 is too slow for lock-step.
         assert!(e.contains("--baud 38400"), "{e}");
     }
 
     #[test]
     fn a_round_trip_longer_than_the_period_warns() {
-        // 19,200 baud at 15 Hz: the busier direction fits (90 %), the round trip (152 %) does not.
-        let b = link_budget(19_200, 15.0).expect("busier direction fits");
+        // 19,200 baud at 12 Hz: the busier direction fits (86 %), the round trip (138 %) does not.
+        let b = link_budget(19_200, 12.0).expect("busier direction fits");
         assert!(b.busier_share <= 1.0 && b.round_trip_share > 1.0, "{b:?}");
         assert!(b
             .warning()

@@ -25,7 +25,9 @@
 //! `upload_step_instructions` is the max over the upload steps, gated by its budget and at
 //! most [`UPLOAD_RATIO_MAX`] times `step_instructions`. Prints a report, then as its last line
 //! `step_instructions=N upload_step_instructions=N text_bytes=N data_bytes=N bss_bytes=N
-//! stack_peak_bytes=N`; exits with status 1 if a figure exceeds its `budget_*`.
+//! stack_peak_bytes=N verify_instructions=N` (the largest request's tag verification, from the
+//! boot line `auth_verify_instructions_command=N auth_verify_instructions_mission=N`); exits
+//! with status 1 if a figure exceeds its `budget_*`.
 //! The `goal_*` figures are reported as met or not, never gated.
 
 use anyhow::{ensure, Context, Result};
@@ -57,6 +59,7 @@ const STACK_PREFIX: &str = "stack_peak_bytes=";
 const UPLOAD_PREFIX: &str = "upload_steps=";
 /// Largest allowed upload step cost as a multiple of the normal maximum.
 const UPLOAD_RATIO_MAX: f64 = 1.1;
+const VERIFY_PREFIX: &str = "auth_verify_instructions_command=";
 
 #[derive(Parser)]
 #[command(about = "Board image step cost, sizes and stack peak against budget.toml")]
@@ -123,6 +126,8 @@ struct BoardFigures {
     upload_steps: u64,
     upload_max: u64,
     stack_peak: u64,
+    verify_command: u64,
+    verify_mission: u64,
 }
 
 fn board_figures(console: &str) -> Result<BoardFigures> {
@@ -133,6 +138,7 @@ fn board_figures(console: &str) -> Result<BoardFigures> {
     let other = line_with(console, OTHER_PREFIX).with_context(|| missing(OTHER_PREFIX))?;
     let stack = line_with(console, STACK_PREFIX).with_context(|| missing(STACK_PREFIX))?;
     let upload = line_with(console, UPLOAD_PREFIX).with_context(|| missing(UPLOAD_PREFIX))?;
+    let verify = line_with(console, VERIFY_PREFIX).with_context(|| missing(VERIFY_PREFIX))?;
     ensure!(
         stack[STACK_PREFIX.len()..]
             .chars()
@@ -150,6 +156,8 @@ fn board_figures(console: &str) -> Result<BoardFigures> {
         upload_steps: field(upload, "upload_steps")?,
         upload_max: field(upload, "upload_step_instructions_max")?,
         stack_peak: field(stack, "stack_peak_bytes")?,
+        verify_command: field(verify, "auth_verify_instructions_command")?,
+        verify_mission: field(verify, "auth_verify_instructions_mission")?,
     })
 }
 
@@ -185,6 +193,10 @@ fn build_board(root: &Path) -> Result<PathBuf> {
             "--locked",
             "--manifest-path",
             BOARD_MANIFEST,
+            // The public development key, as `cargo board` builds it: the figures do not
+            // depend on the key.
+            "--features",
+            "dev-key",
         ])
         .args(["--target", "thumbv7em-none-eabihf"])
         .args(["--message-format", "json-render-diagnostics"])
@@ -369,6 +381,17 @@ fn main() -> Result<()> {
         println!("  upload steps cost {ratio:.3} x the normal max: OVER {UPLOAD_RATIO_MAX}");
         ok = false;
     }
+    let verify_note = format!(
+        "  (largest request, a 16-way-point mission; a SetSpeed command {}; +-{INSTRUCTIONS_PER_TICK})",
+        b.verify_command
+    );
+    ok &= check(
+        "verify_instructions",
+        b.verify_mission,
+        key("budget_verify_instructions")?,
+        None,
+        &verify_note,
+    );
     if !ok {
         println!(
             "budget: over budget ({}): raise a budget only on purpose",
@@ -377,8 +400,8 @@ fn main() -> Result<()> {
     }
     println!(
         "step_instructions={} upload_step_instructions={} text_bytes={} data_bytes={} \
-         bss_bytes={} stack_peak_bytes={}",
-        b.step_max, b.upload_max, sizes.text, sizes.data, sizes.bss, b.stack_peak
+         bss_bytes={} stack_peak_bytes={} verify_instructions={}",
+        b.step_max, b.upload_max, sizes.text, sizes.data, sizes.bss, b.stack_peak, b.verify_mission
     );
     if !ok {
         std::process::exit(1);
@@ -394,6 +417,7 @@ mod tests {
     fn board_figures_parse_the_console() {
         let console = "mps2-an386: step_cost_calibration: junk\n\
             step_cost_calibration: instructions=100001 ticks=2500\n\
+            auth_verify_instructions_command=8000 auth_verify_instructions_mission=30000\n\
             mps2-an386: ready (boot took 3 ms)\n\
             mps2-an386: shutdown at 9 ms; frames ok 5\n\
             stack_peak_bytes=16512\n\
@@ -413,6 +437,8 @@ mod tests {
                 upload_steps: 12,
                 upload_max: 2440,
                 stack_peak: 16512,
+                verify_command: 8000,
+                verify_mission: 30000,
             }
         );
         let overflowed = console.replace("=16512", "=65536 (the painted window overflowed)");

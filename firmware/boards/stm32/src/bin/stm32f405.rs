@@ -1,4 +1,4 @@
-//! The autopilot firmware on an STM32F405RG board: the shared loop (`app`, `usart`) on
+//! The autopilot firmware on an STM32F405RG board: the shared loop (`app`, `session`, `usart`) on
 //! the chip module `f405` (clocks, pins, PWM timer, link USART, watchdog).
 #![no_std]
 #![no_main]
@@ -13,6 +13,8 @@
 mod app;
 #[path = "../f405.rs"]
 mod chip;
+#[path = "../session.rs"]
+mod session;
 #[path = "../usart.rs"]
 mod usart;
 

@@ -1,5 +1,5 @@
 //! The autopilot firmware on an STM32L475VG board (ST's B-L475E-IOT01A, QEMU's
-//! `b-l475e-iot01a`): the shared loop (`app`, `usart`) on the chip module `l475` (clocks, pins,
+//! `b-l475e-iot01a`): the shared loop (`app`, `session`, `usart`) on the chip module `l475` (clocks, pins,
 //! PWM timer, link USART, watchdog).
 #![no_std]
 #![no_main]
@@ -14,6 +14,8 @@
 mod app;
 #[path = "../l475.rs"]
 mod chip;
+#[path = "../session.rs"]
+mod session;
 #[path = "../usart.rs"]
 mod usart;
 
