@@ -159,6 +159,11 @@ impl<T: DeserializeOwned, const N: usize> Decoder<T, N> {
     }
 
     /// A delimiter: checks the frame (module docs) and resets the decoder.
+    // Not inlined: deserialising a signed request (`VehicleBound` > `SignedRequest` >
+    // `Request` > the upload) leaves request-sized temporaries, which would otherwise sit in
+    // the caller's frame while the decoded request is handled (mps2-an386, `cargo budget`: the
+    // loop's frame 3232 -> 1400 B, the stack peak 12732 -> 12404 B).
+    #[inline(never)]
     fn end_frame<'s>(&mut self, slot: &'s mut Option<T>) -> Option<Result<&'s T, FrameError>> {
         let was_idle = core::mem::replace(&mut self.idle, true);
         // A frame ends well where a run ends.

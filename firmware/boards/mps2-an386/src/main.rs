@@ -134,12 +134,7 @@ fn main() -> ! {
         // (crate::log); build.rs validates the same vehicle on the host, so this is not reached.
         fail("autopilot rejected the vehicle or tuning")
     };
-    // Requests are verified with the key embedded at build time, in this boot's session.
-    let key = auth_cost::link_key();
-    let session = auth_cost::boot_session();
-    auth_cost::report(&clock, &key, session);
-    // In place: the autopilot is kilobytes, and a by-value move would copy it on this frame.
-    link.autopilot.set_link_key(key, session);
+    key(link, &clock);
     Line::new()
         .str(step_cost::CALIBRATION_PREFIX)
         .num(step_cost::CALIBRATION_INSTRUCTIONS)
@@ -161,6 +156,19 @@ fn main() -> ! {
 #[inline(never)]
 fn boot() -> Option<FirmwareLink> {
     FirmwareLink::build(HUGIN_1000, AutopilotConfig::default(), DEFAULT_TUNING).ok()
+}
+
+/// Keys the autopilot: requests are verified with the key embedded at build time, in this
+/// boot's session, whose verification cost is measured first ([`auth_cost::report`]). Not
+/// inlined, like [`boot`]: the key, the session and the `Verifier` built from them are
+/// temporaries of this frame, not of `main`'s for the whole run.
+#[inline(never)]
+fn key(link: &mut FirmwareLink, clock: &StepClock) {
+    let key = auth_cost::link_key();
+    let session = auth_cost::boot_session();
+    auth_cost::report(clock, &key, session);
+    // In place: the autopilot is kilobytes, and a by-value move would copy it on this frame.
+    link.autopilot.set_link_key(key, session);
 }
 
 /// The polling loop (module docs); ends the emulation after a Shutdown command. Not inlined,
