@@ -47,15 +47,7 @@ fn gains_at(
     u_s: f64,
     which: Gains,
 ) -> (ScheduledGains, SVector<f64, 5>, SVector<f64, 3>) {
-    let cfg = AutopilotConfig::default();
-    let t = DEFAULT_TUNING;
-    let u_ref = f64::from(cfg.pole_reference_speed_mps);
-    let base = SynthesisTuning {
-        surge_pitch_poles: t.surge_pitch_poles.map(f64::from),
-        yaw_poles: t.yaw_poles.map(f64::from),
-        thrust_weight: f64::from(cfg.thrust_weight),
-        k_sigma_pitch: f64::from(t.k_sigma_pitch),
-    };
+    let (base, u_ref) = common::default_synthesis_tuning();
     if which == Gains::Scheduled {
         let schedule = GainSchedule::synthesize(model, &base, |u| (u / u_ref).min(1.0))
             .expect("schedule synthesis");

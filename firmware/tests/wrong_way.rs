@@ -25,24 +25,15 @@
 mod common;
 
 use firmware::control::{surge_pitch, yaw, SurgePitchInput, SurgePitchState, YawInput};
-use firmware::gains::synthesis::SynthesisTuning;
 use firmware::gains::{GainSchedule, SCHEDULE_SPEEDS_MPS};
 use firmware::model::ControlModel;
-use firmware::{AutopilotConfig, DEFAULT_TUNING};
+use firmware::DEFAULT_TUNING;
 use nalgebra::SVector;
 
 const ACCEL: f32 = 0.05;
 
 fn schedule(model: &ControlModel<f64>) -> GainSchedule {
-    let cfg = AutopilotConfig::default();
-    let t = DEFAULT_TUNING;
-    let u_ref = f64::from(cfg.pole_reference_speed_mps);
-    let base = SynthesisTuning {
-        surge_pitch_poles: t.surge_pitch_poles.map(f64::from),
-        yaw_poles: t.yaw_poles.map(f64::from),
-        thrust_weight: f64::from(cfg.thrust_weight),
-        k_sigma_pitch: f64::from(t.k_sigma_pitch),
-    };
+    let (base, u_ref) = common::default_synthesis_tuning();
     GainSchedule::synthesize(model, &base, |u| (u / u_ref).min(1.0)).expect("schedule")
 }
 

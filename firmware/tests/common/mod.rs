@@ -46,6 +46,20 @@ impl embedded_io::Write for Sink<'_> {
     }
 }
 
+/// The shipped tuning and configuration as the f64 synthesis takes them, and the pole
+/// reference speed (m/s) of the loop's pole scaling `min(u / u_ref, 1)` (as `Autopilot` does).
+pub fn default_synthesis_tuning() -> (firmware::gains::synthesis::SynthesisTuning<f64>, f64) {
+    let cfg = AutopilotConfig::default();
+    let t = DEFAULT_TUNING;
+    let base = firmware::gains::synthesis::SynthesisTuning {
+        surge_pitch_poles: t.surge_pitch_poles.map(f64::from),
+        yaw_poles: t.yaw_poles.map(f64::from),
+        thrust_weight: f64::from(cfg.thrust_weight),
+        k_sigma_pitch: f64::from(t.k_sigma_pitch),
+    };
+    (base, f64::from(cfg.pole_reference_speed_mps))
+}
+
 /// A freshly booted autopilot with the default configuration and tuning (synthesis runs
 /// once; clones are cheap).
 pub fn autopilot() -> Autopilot {
